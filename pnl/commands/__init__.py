@@ -1,0 +1,1 @@
+"""One module per ``pnlc`` subcommand; see :mod:`pnl.cli`."""
