@@ -108,8 +108,19 @@ class NetBuilder:
         path, local = _split(name)
         self.transitions.append(
             Transition(
-                idx, name, path, local, self._arcs(pre), self._arcs(post), self._arcs(inhibit),
-                self._arcs(read), timing, priority, guard, action, origin,
+                idx,
+                name,
+                path,
+                local,
+                self._arcs(pre),
+                self._arcs(post),
+                self._arcs(inhibit),
+                self._arcs(read),
+                timing,
+                priority,
+                guard,
+                action,
+                origin,
             )
         )
         self._tnames.add(name)
@@ -117,6 +128,11 @@ class NetBuilder:
 
     def build(self) -> Net:
         return Net(
-            self.name, tuple(self.places), tuple(self.transitions), tuple(self.properties),
-            tuple(self.finals), tuple(self.instances), self.origin,
+            self.name,
+            tuple(self.places),
+            tuple(self.transitions),
+            tuple(self.properties),
+            tuple(self.finals),
+            tuple(self.instances),
+            self.origin,
         )

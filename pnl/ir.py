@@ -101,7 +101,8 @@ class HostCall:
     def __str__(self) -> str:
         if not self.args:
             return self.name
-        return f"{self.name}({', '.join(repr(a) if isinstance(a, str) else str(a) for a in self.args)})"
+        args = ", ".join(repr(a) if isinstance(a, str) else str(a) for a in self.args)
+        return f"{self.name}({args})"
 
 
 @dataclass(frozen=True, slots=True)
@@ -311,6 +312,8 @@ class Net:
 
     def marking_text(self, marking: Sequence[int]) -> str:
         """``{A: 1, B: 2}`` listing the marked places only."""
-        return "{" + ", ".join(
-            f"{p.name}: {marking[p.index]}" for p in self.places if marking[p.index]
-        ) + "}"
+        return (
+            "{"
+            + ", ".join(f"{p.name}: {marking[p.index]}" for p in self.places if marking[p.index])
+            + "}"
+        )
