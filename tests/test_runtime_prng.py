@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import pytest
-
 from pnl.runtime.prng import MASK64, Prng, splitmix64_stream
 
 VECTORS = {
