@@ -1,0 +1,240 @@
+"""AST of a ``.pnl`` module: plain frozen dataclasses, each with a span.
+
+Produced by :mod:`pnl.parser`, consumed by :mod:`pnl.elaborate`.  Integer
+expressions (weights, markings, delays, parameters) and marking predicates
+(properties) share one expression type; what a name means (parameter or
+place) is decided by the elaborator from the context.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from pnl.span import Source, Span
+
+# ----------------------------------------------------------------- expressions
+
+
+@dataclass(frozen=True, slots=True)
+class Num:
+    value: int | float
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class Str:
+    value: str
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class Ref:
+    """A possibly qualified name: ``A``, ``cm.HALT_X1``."""
+
+    parts: tuple[str, ...]
+    span: Span
+
+    @property
+    def text(self) -> str:
+        return ".".join(self.parts)
+
+
+@dataclass(frozen=True, slots=True)
+class BinOp:
+    op: str  # + - * /
+    left: Expr
+    right: Expr
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class Neg:
+    operand: Expr
+    span: Span
+
+
+Expr = Num | Str | Ref | BinOp | Neg
+
+
+@dataclass(frozen=True, slots=True)
+class Cmp:
+    left: Expr
+    op: str
+    right: Expr
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class BAnd:
+    items: tuple[BExpr, ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class BOr:
+    items: tuple[BExpr, ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class BNot:
+    item: BExpr
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class BConst:
+    value: bool
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class Mutex:
+    """``mutex(a, b, ...)``: at most one token in all of them together."""
+
+    refs: tuple[Ref, ...]
+    span: Span
+
+
+BExpr = Cmp | BAnd | BOr | BNot | BConst | Mutex
+
+# ----------------------------------------------------------------- declarations
+
+
+@dataclass(frozen=True, slots=True)
+class Arc:
+    weight: Expr | None  # None = 1
+    ref: Ref
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class Delay:
+    kind: str  # fixed | exponential | uniform
+    first: Expr | None  # fixed part / uniform low
+    second: Expr | None  # exponential mean / uniform high
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class HostCallNode:
+    name: str
+    args: tuple[Expr, ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class Binding:
+    name: str
+    value: Expr
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class Refinement:
+    subnet: str
+    bindings: tuple[Binding, ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class TransOption:
+    kind: str  # inhibit read delay priority guard action
+    value: object
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class PortDecl:
+    kind: str  # in | out | shared
+    name: str
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class PlaceDecl:
+    name: str
+    initial: Expr | None
+    capacity: Expr | None
+    host: str | None  # "in" | "out"
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class TransDecl:
+    name: str
+    inputs: tuple[Arc, ...]
+    outputs: tuple[Arc, ...]
+    refinement: Refinement | None
+    options: tuple[TransOption, ...]
+    span: Span
+    has_arcs: bool = True  # False for `transition T;` (arcs given by `arc` statements)
+
+
+@dataclass(frozen=True, slots=True)
+class ArcDecl:
+    """``arc SRC KIND DST;`` with KIND ``->`` (normal), ``-o`` (inhibitor), ``--`` (read)."""
+
+    source: Arc
+    kind: str
+    target: Arc
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class InstDecl:
+    name: str
+    subnet: str
+    bindings: tuple[Binding, ...]
+    span: Span
+    subnet_span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class PropDecl:
+    name: str
+    kind: str  # deadlock_free | bound | invariant | reachable
+    expr: BExpr | None
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class FinalDecl:
+    name: str
+    expr: BExpr
+    span: Span
+
+
+Member = PortDecl | PlaceDecl | TransDecl | ArcDecl | InstDecl | PropDecl | FinalDecl
+
+
+@dataclass(frozen=True, slots=True)
+class Param:
+    name: str
+    default: Expr | None
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class NetDecl:
+    """A ``net`` (root, no parameters) or a ``subnet`` definition."""
+
+    name: str
+    is_root: bool
+    params: tuple[Param, ...]
+    members: tuple[Member, ...]
+    span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class ImportDecl:
+    target: str  # a path ("x.pnl") or a stdlib module name ("mutex")
+    is_path: bool
+    span: Span
+
+
+@dataclass(frozen=True)
+class Module:
+    source: Source
+    imports: tuple[ImportDecl, ...]
+    nets: tuple[NetDecl, ...]

@@ -1,0 +1,43 @@
+"""``pnlc check MODEL``: parse, resolve and elaborate; report errors or a summary."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import pnl
+from pnl.dump import dump
+
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("check", help="check a .pnl model (syntax, names, elaboration)")
+    p.add_argument("model", nargs="+", help=".pnl file(s)")
+    p.add_argument("--net", help="the root net to use when a file has several")
+    p.add_argument("--dump-ir", action="store_true", help="print the flat Net IR")
+    p.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    errors = []
+    for path in args.model:
+        try:
+            net = pnl.load(path, args.net)
+        except pnl.PnlError as err:
+            errors.append(err.render())
+            continue
+        if args.dump_ir:
+            print(dump(net))
+        elif not args.quiet:
+            arcs = sum(
+                len(t.pre) + len(t.post) + len(t.inhibit) + len(t.read) for t in net.transitions
+            )
+            print(
+                f"{path}: ok: net {net.name}: {len(net.places)} places, "
+                f"{len(net.transitions)} transitions, {arcs} arcs, "
+                f"{len(net.instances)} instances, {len(net.properties)} properties"
+            )
+    if errors:
+        sys.stderr.write("\n".join(errors) + "\n")
+        return 2
+    return 0

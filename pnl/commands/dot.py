@@ -1,0 +1,36 @@
+"""``pnlc dot MODEL [-o out.dot|.svg|.png] [--flat]``: draw the net."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import pnl
+
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("dot", help="draw a model as a Graphviz diagram")
+    p.add_argument("model", help=".pnl file")
+    p.add_argument("--net", help="the root net to use when a file has several")
+    p.add_argument(
+        "-o",
+        "--output",
+        help="output file: .dot (text), .svg, .png or .pdf; default: DOT text on stdout",
+    )
+    p.add_argument("--flat", action="store_true", help="no subnet clusters")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from pnl.compiler.dot import render, to_dot
+
+    net = pnl.load(args.model, args.net)
+    if args.output is None:
+        sys.stdout.write(to_dot(net, args.flat))
+        return 0
+    try:
+        render(net, args.output, args.flat)
+    except (ValueError, RuntimeError) as err:
+        sys.stderr.write(f"pnlc dot: error: {err}\n")
+        return 2
+    return 0

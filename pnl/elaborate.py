@@ -1,0 +1,539 @@
+"""Elaboration: resolved definitions -> one flat :class:`~pnl.ir.Net`.
+
+Instances and substitution transitions are expanded depth-first at the point
+of their declaration (an instance referenced before its declaration, e.g.
+``halt = cm.HALT_X1``, is expanded on first use), so the *declared order* of
+the flat net is the order of the elaboration.  Names are qualified by the
+instance path: ``arm1.MOVING.X_MOTION``.
+
+Checked here, with every error of the stage collected: parameter values and
+arithmetic, weights (positive integers), markings and capacities, timing
+bounds, recursive subnets, references into instances
+(``cm.HALT_X1``), port bindings, linearity of property expressions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from pnl import ast
+from pnl.diagnostics import Diagnostics
+from pnl.ir import (
+    IMMEDIATE,
+    And,
+    BoolConst,
+    Compare,
+    Final,
+    HostCall,
+    HostRole,
+    Instance,
+    Net,
+    Not,
+    Or,
+    Place,
+    Predicate,
+    Property,
+    PropertyKind,
+    Timing,
+    TimingKind,
+    Transition,
+)
+from pnl.resolve import Definition
+from pnl.span import Span
+
+Value = int | float | str
+
+
+@dataclass
+class Scope:
+    """One elaborated instance (or the root net)."""
+
+    d: Definition
+    path: tuple[str, ...]
+    env: dict[str, Value]
+    stack: tuple[str, ...]
+    names: dict[str, int] = field(default_factory=dict)  # place/port -> place index
+    pending: dict[str, ast.InstDecl | ast.TransDecl] = field(default_factory=dict)
+    children: dict[str, Scope | None] = field(default_factory=dict)
+    in_progress: set[str] = field(default_factory=set)
+
+    def qualify(self, name: str) -> str:
+        return ".".join((*self.path, name))
+
+
+class _Lin:
+    """A linear form ``sum(coef * m[p]) + const`` during normalisation."""
+
+    __slots__ = ("terms", "const")
+
+    def __init__(self, terms: dict[int, int] | None = None, const: int = 0) -> None:
+        self.terms = terms or {}
+        self.const = const
+
+    def scaled(self, k: int) -> _Lin:
+        return _Lin({p: c * k for p, c in self.terms.items()}, self.const * k)
+
+    def plus(self, other: _Lin, sign: int = 1) -> _Lin:
+        terms = dict(self.terms)
+        for p, c in other.terms.items():
+            terms[p] = terms.get(p, 0) + sign * c
+        return _Lin(terms, self.const + sign * other.const)
+
+
+class Elaborator:
+    """Expands the root definition into a flat net."""
+
+    def __init__(self, defs: dict[str, Definition], diags: Diagnostics) -> None:
+        self.defs = defs
+        self.diags = diags
+        self.places: list[Place] = []
+        self.transitions: list[Transition] = []
+        self.properties: list[Property] = []
+        self.finals: list[Final] = []
+        self.instances: list[Instance] = []
+
+    def run(self, root: Definition) -> Net:
+        self._scope(root, (), {}, {}, (root.name,))
+        return Net(
+            root.name,
+            tuple(self.places),
+            tuple(self.transitions),
+            tuple(self.properties),
+            tuple(self.finals),
+            tuple(self.instances),
+            root.decl.span,
+        )
+
+    # ------------------------------------------------------------ scopes
+    def _scope(
+        self,
+        d: Definition,
+        path: tuple[str, ...],
+        env: dict[str, Value],
+        ports: dict[str, int],
+        stack: tuple[str, ...],
+    ) -> Scope:
+        scope = Scope(d, path, env, stack, names=dict(ports))
+        for m in d.decl.members:
+            if isinstance(m, ast.PlaceDecl):
+                self._place(scope, m)
+            elif isinstance(m, ast.InstDecl) or (
+                isinstance(m, ast.TransDecl) and m.refinement is not None
+            ):
+                scope.pending[m.name] = m
+        for m in d.decl.members:
+            if isinstance(m, ast.InstDecl):
+                self._child(scope, m.name)
+            elif isinstance(m, ast.TransDecl):
+                if m.refinement is not None:
+                    self._child(scope, m.name)
+                else:
+                    self._transition(scope, m)
+        for m in d.decl.members:
+            if isinstance(m, ast.PropDecl):
+                self._property(scope, m)
+            elif isinstance(m, ast.FinalDecl):
+                pred = self._pred(scope, m.expr)
+                if pred is not None:
+                    self.finals.append(Final(scope.qualify(m.name), pred, m.span))
+        return scope
+
+    def _child(self, scope: Scope, name: str) -> Scope | None:
+        if name in scope.children:
+            return scope.children[name]
+        member = scope.pending.get(name)
+        if member is None:
+            return None
+        if name in scope.in_progress:
+            self.diags.error(member.span, f"instance '{name}' depends on itself through its ports")
+            return None
+        scope.in_progress.add(name)
+        try:
+            child = self._expand(scope, member)
+        finally:
+            scope.in_progress.discard(name)
+        scope.children[name] = child
+        return child
+
+    def _expand(self, scope: Scope, member: ast.InstDecl | ast.TransDecl) -> Scope | None:
+        if isinstance(member, ast.InstDecl):
+            subnet, bindings, span = member.subnet, member.bindings, member.span
+        else:
+            assert member.refinement is not None
+            subnet = member.refinement.subnet
+            bindings, span = member.refinement.bindings, member.refinement.span
+        target = self.defs.get(subnet)
+        if target is None or target.decl.is_root:
+            return None  # reported by the resolver
+        if subnet in scope.stack:
+            chain = " -> ".join((*scope.stack[scope.stack.index(subnet) :], subnet))
+            self.diags.error(span, f"recursive subnet '{subnet}': {chain}")
+            return None
+        env: dict[str, Value] = {}
+        ports: dict[str, int] = {}
+        given = {b.name: b for b in bindings}
+        ok = True
+        for b in bindings:
+            kind = target.kinds.get(b.name)
+            if kind == "param":
+                v = self._const(scope, b.value)
+                if v is None:
+                    ok = False
+                else:
+                    env[b.name] = v
+            elif kind == "port" and isinstance(b.value, ast.Ref):
+                ix = self._resolve(scope, b.value)
+                if ix is None:
+                    ok = False
+                else:
+                    ports[b.name] = ix
+        # defaults are evaluated in the instance's own environment, in order
+        child_probe = Scope(target, (*scope.path, member.name), env, scope.stack)
+        for p in target.decl.params:
+            if p.name not in given and p.default is not None:
+                v = self._const(child_probe, p.default)
+                if v is None:
+                    ok = False
+                else:
+                    env[p.name] = v
+        if isinstance(member, ast.TransDecl):
+            for kind, arcs in (("in", member.inputs), ("out", member.outputs)):
+                pds = target.ports_of_kind(kind)
+                if len(pds) != len(arcs):
+                    return None  # reported by the resolver
+                for pd, arc in zip(pds, arcs, strict=True):
+                    ix = self._resolve(scope, arc.ref)
+                    if ix is None:
+                        ok = False
+                    else:
+                        ports[pd.name] = ix
+        if not ok or any(p not in ports for p in target.ports):
+            return None
+        if any(p.name not in env for p in target.decl.params):
+            return None
+        path = (*scope.path, member.name)
+        self.instances.append(Instance(path, subnet, member.span))
+        return self._scope(target, path, env, ports, (*scope.stack, subnet))
+
+    # ------------------------------------------------------------ resolution
+    def _resolve(self, scope: Scope, ref: ast.Ref, full: ast.Ref | None = None) -> int | None:
+        """The place index ``ref`` names in ``scope`` (None after reporting)."""
+        full = full or ref
+        head = ref.parts[0]
+        if len(ref.parts) == 1:
+            if head in scope.names:
+                return scope.names[head]
+            if full is not ref:
+                kind = scope.d.kinds.get(head)
+                what = f"has no place '{head}'" if kind is None else f"'{head}' is not a place"
+                self.diags.error(
+                    full.span,
+                    f"in '{full.text}': instance '{'.'.join(scope.path)}' of {scope.d.name} {what}",
+                )
+            return None
+        if head not in scope.pending:
+            if full is not ref:
+                self.diags.error(
+                    full.span,
+                    f"in '{full.text}': instance '{'.'.join(scope.path)}' of {scope.d.name} "
+                    f"has no instance '{head}'",
+                )
+            return None
+        child = self._child(scope, head)
+        if child is None:
+            return None
+        return self._resolve(child, ast.Ref(ref.parts[1:], ref.span), full)
+
+    # ------------------------------------------------------------ values
+    def _const(self, scope: Scope, e: ast.Expr) -> Value | None:
+        if isinstance(e, ast.Num):
+            return e.value
+        if isinstance(e, ast.Str):
+            return e.value
+        if isinstance(e, ast.Ref):
+            if len(e.parts) == 1 and e.parts[0] in scope.env:
+                return scope.env[e.parts[0]]
+            if len(e.parts) == 1 and scope.d.kinds.get(e.parts[0]) == "param":
+                self.diags.error(e.span, f"parameter '{e.text}' is used before it has a value")
+            return None
+        if isinstance(e, ast.Neg):
+            v = self._const(scope, e.operand)
+            if v is None:
+                return None
+            if isinstance(v, str):
+                self.diags.error(e.span, "cannot negate a string")
+                return None
+            return -v
+        left, right = self._const(scope, e.left), self._const(scope, e.right)
+        if left is None or right is None:
+            return None
+        if isinstance(left, str) or isinstance(right, str):
+            self.diags.error(e.span, f"operator '{e.op}' needs numbers, not strings")
+            return None
+        if e.op == "+":
+            return left + right
+        if e.op == "-":
+            return left - right
+        if e.op == "*":
+            return left * right
+        if right == 0:
+            self.diags.error(e.span, "division by zero")
+            return None
+        if isinstance(left, int) and isinstance(right, int):
+            return left // right
+        return left / right
+
+    def _int(self, scope: Scope, e: ast.Expr, what: str, minimum: int | None = None) -> int | None:
+        v = self._const(scope, e)
+        if v is None:
+            return None
+        if not isinstance(v, int):
+            self.diags.error(e.span, f"{what} must be an integer, got {v!r}")
+            return None
+        if minimum is not None and v < minimum:
+            if minimum == 1:
+                self.diags.error(e.span, f"{what} must be a positive integer, got {v}")
+            else:
+                self.diags.error(e.span, f"{what} must be at least {minimum}, got {v}")
+            return None
+        return v
+
+    # ------------------------------------------------------------ places
+    def _place(self, scope: Scope, p: ast.PlaceDecl) -> None:
+        initial = 0 if p.initial is None else self._int(scope, p.initial, "initial marking", 0)
+        capacity = None
+        if p.capacity is not None:
+            capacity = self._int(scope, p.capacity, "capacity", 1)
+            if capacity is not None and initial is not None and initial > capacity:
+                self.diags.error(
+                    p.span,
+                    f"place {p.name} starts with {initial} tokens, more than its capacity "
+                    f"{capacity}",
+                )
+        host = {None: HostRole.NONE, "in": HostRole.INPUT, "out": HostRole.OUTPUT}[p.host]
+        ix = len(self.places)
+        self.places.append(
+            Place(
+                ix, scope.qualify(p.name), scope.path, p.name, initial or 0, capacity, host, p.span
+            )
+        )
+        scope.names[p.name] = ix
+
+    # ------------------------------------------------------------ transitions
+    def _arcs(
+        self, scope: Scope, arcs: list[ast.Arc], seen: set[tuple[int, str]], role: str
+    ) -> tuple[tuple[int, int], ...]:
+        merged: dict[int, int] = {}
+        for arc in arcs:
+            ix = self._resolve(scope, arc.ref)
+            w = 1 if arc.weight is None else self._int(scope, arc.weight, "arc weight", 1)
+            if ix is None or w is None:
+                continue
+            if role in ("inhibit", "read") and ix in merged:
+                self.diags.error(arc.span, f"two {role} arcs from '{arc.ref.text}'")
+                continue
+            merged[ix] = merged.get(ix, 0) + w
+        return tuple(sorted(merged.items()))
+
+    def _timing(self, scope: Scope, d: ast.Delay) -> Timing | None:
+        if d.kind == "fixed":
+            assert d.first is not None
+            v = self._int(scope, d.first, "delay", 0)
+            return None if v is None else Timing(TimingKind.FIXED, delay=v)
+        if d.kind == "uniform":
+            assert d.first is not None and d.second is not None
+            lo = self._int(scope, d.first, "uniform lower bound", 0)
+            hi = self._int(scope, d.second, "uniform upper bound", 0)
+            if lo is None or hi is None:
+                return None
+            if lo > hi:
+                self.diags.error(d.span, f"uniform({lo}, {hi}): the lower bound exceeds the upper")
+                return None
+            return Timing(TimingKind.UNIFORM, low=lo, high=hi)
+        fixed = 0 if d.first is None else self._int(scope, d.first, "delay", 0)
+        assert d.second is not None
+        mean = self._const(scope, d.second)
+        if isinstance(mean, str) or (mean is not None and mean <= 0):
+            self.diags.error(d.second.span, f"the exponential mean must be positive, got {mean!r}")
+            return None
+        if fixed is None or mean is None:
+            return None
+        return Timing(TimingKind.EXPONENTIAL, delay=fixed, mean=float(mean))
+
+    def _call(self, scope: Scope, c: ast.HostCallNode) -> HostCall | None:
+        args: list[int | str] = []
+        for a in c.args:
+            v = self._const(scope, a)
+            if v is None:
+                return None
+            if isinstance(v, float):
+                self.diags.error(a.span, "host call arguments are integers or strings")
+                return None
+            args.append(v)
+        return HostCall(c.name, tuple(args))
+
+    def _transition(self, scope: Scope, t: ast.TransDecl) -> None:
+        groups: dict[str, list[ast.Arc]] = {
+            "input": list(t.inputs),
+            "output": list(t.outputs),
+            "inhibit": [],
+            "read": [],
+        }
+        timing: Timing | None = IMMEDIATE
+        priority: int | None = 0
+        guard = action = None
+        for opt in t.options:
+            if opt.kind in ("inhibit", "read"):
+                assert isinstance(opt.value, tuple)
+                groups[opt.kind].extend(opt.value)
+            elif opt.kind == "delay":
+                assert isinstance(opt.value, ast.Delay)
+                timing = self._timing(scope, opt.value)
+            elif opt.kind == "priority":
+                priority = self._int(scope, opt.value, "priority")  # type: ignore[arg-type]
+            elif opt.kind == "guard":
+                guard = self._call(scope, opt.value)  # type: ignore[arg-type]
+            elif opt.kind == "action":
+                action = self._call(scope, opt.value)  # type: ignore[arg-type]
+        for role, arc in scope.d.extra_arcs.get(t.name, ()):
+            groups[role].append(arc)
+        seen: set[tuple[int, str]] = set()
+        pre = self._arcs(scope, groups["input"], seen, "input")
+        post = self._arcs(scope, groups["output"], seen, "output")
+        inhibit = self._arcs(scope, groups["inhibit"], seen, "inhibit")
+        read = self._arcs(scope, groups["read"], seen, "read")
+        if timing is None or priority is None:
+            return
+        ix = len(self.transitions)
+        self.transitions.append(
+            Transition(
+                ix,
+                scope.qualify(t.name),
+                scope.path,
+                t.name,
+                pre,
+                post,
+                inhibit,
+                read,
+                timing,
+                priority,
+                guard,
+                action,
+                t.span,
+            )
+        )
+
+    # ------------------------------------------------------------ properties
+    def _property(self, scope: Scope, p: ast.PropDecl) -> None:
+        name = scope.qualify(p.name)
+        if p.kind == "deadlock_free":
+            self.properties.append(Property(name, PropertyKind.DEADLOCK_FREE, None, p.span))
+            return
+        assert p.expr is not None
+        pred = self._pred(scope, p.expr)
+        if pred is None:
+            return
+        if p.kind == "bound":
+            bound = _as_upper_bound(pred)
+            if bound is None:
+                self.diags.error(
+                    p.expr.span,
+                    "a bound property has the form 'bound EXPR <= k' (EXPR over places)",
+                )
+                return
+            pred = bound
+        kind = {
+            "bound": PropertyKind.BOUND,
+            "invariant": PropertyKind.INVARIANT,
+            "reachable": PropertyKind.REACHABLE,
+        }[p.kind]
+        self.properties.append(Property(name, kind, pred, p.span))
+
+    def _pred(self, scope: Scope, e: ast.BExpr) -> Predicate | None:
+        if isinstance(e, ast.BConst):
+            return BoolConst(e.value)
+        if isinstance(e, ast.Mutex):
+            ixs = [self._resolve(scope, r) for r in e.refs]
+            if any(i is None for i in ixs):
+                return None
+            terms: dict[int, int] = {}
+            for i in ixs:
+                assert i is not None
+                terms[i] = terms.get(i, 0) + 1
+            return Compare(tuple(sorted(terms.items())), "<=", 1)
+        if isinstance(e, ast.BNot):
+            inner = self._pred(scope, e.item)
+            return None if inner is None else Not(inner)
+        if isinstance(e, ast.BAnd | ast.BOr):
+            items = [self._pred(scope, i) for i in e.items]
+            if any(i is None for i in items):
+                return None
+            clean = tuple(i for i in items if i is not None)
+            return And(clean) if isinstance(e, ast.BAnd) else Or(clean)
+        left, right = self._lin(scope, e.left), self._lin(scope, e.right)
+        if left is None or right is None:
+            return None
+        diff = left.plus(right, -1)
+        terms_t = tuple(sorted((p, c) for p, c in diff.terms.items() if c != 0))
+        return Compare(terms_t, e.op, -diff.const)
+
+    def _lin(self, scope: Scope, e: ast.Expr) -> _Lin | None:
+        if isinstance(e, ast.Num):
+            if not isinstance(e.value, int):
+                self.diags.error(e.span, "marking expressions use integers only")
+                return None
+            return _Lin(const=e.value)
+        if isinstance(e, ast.Str):
+            return None  # reported by the resolver
+        if isinstance(e, ast.Ref):
+            if len(e.parts) == 1 and e.parts[0] in scope.env:
+                v = scope.env[e.parts[0]]
+                if not isinstance(v, int):
+                    self.diags.error(e.span, f"parameter '{e.text}' is not an integer")
+                    return None
+                return _Lin(const=v)
+            ix = self._resolve(scope, e)
+            return None if ix is None else _Lin({ix: 1})
+        if isinstance(e, ast.Neg):
+            inner = self._lin(scope, e.operand)
+            return None if inner is None else inner.scaled(-1)
+        left, right = self._lin(scope, e.left), self._lin(scope, e.right)
+        if left is None or right is None:
+            return None
+        if e.op in "+-":
+            return left.plus(right, 1 if e.op == "+" else -1)
+        if e.op == "*":
+            if not left.terms:
+                return right.scaled(left.const)
+            if not right.terms:
+                return left.scaled(right.const)
+        self.diags.error(
+            e.span, "marking expressions must be linear: multiply places by constants only"
+        )
+        return None
+
+
+def _as_upper_bound(pred: Predicate) -> Compare | None:
+    """Normalise ``E <= k`` / ``E < k`` / ``k >= E`` to ``E <= k``; else None."""
+    if not isinstance(pred, Compare) or not pred.terms:
+        return None
+    if pred.op == "<=":
+        return pred
+    if pred.op == "<":
+        return Compare(pred.terms, "<=", pred.const - 1)
+    if pred.op in (">=", ">"):
+        neg = tuple((p, -c) for p, c in pred.terms)
+        if all(c > 0 for _, c in neg):
+            k = -pred.const if pred.op == ">=" else -pred.const - 1
+            return Compare(neg, "<=", k)
+    return None
+
+
+def elaborate(defs: dict[str, Definition], root: str, diags: Diagnostics) -> Net:
+    """Elaborate definition ``root``; raises ``PnlError`` with all errors of the stage."""
+    net = Elaborator(defs, diags).run(defs[root])
+    diags.raise_if_errors()
+    return net
+
+
+__all__ = ["Elaborator", "elaborate", "Span"]

@@ -1,0 +1,189 @@
+"""The front-end driver: files -> parse -> resolve -> elaborate -> ``Net``.
+
+Stages run in order and stop between stages (every error of the failing
+stage is reported at once):
+
+1. *read*: the root file and, transitively, its imports (``import mutex;``
+   finds ``mutex.pnl`` in the standard library; ``import "x.pnl";`` is
+   relative to the importing file).  Unreadable, non-UTF-8 or binary files
+   and unknown imports are errors.
+2. *parse* every file (all syntax errors of all files).
+3. *resolve* every definition (:mod:`pnl.resolve`).
+4. *elaborate* the root net (:mod:`pnl.elaborate`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pnl import ast
+from pnl.diagnostics import Diagnostic, Diagnostics, PnlError
+from pnl.elaborate import elaborate
+from pnl.ir import Net
+from pnl.parser import parse
+from pnl.resolve import Resolver
+from pnl.span import Source, Span
+
+
+def read_source(path: str | Path, display: str | None = None) -> Source:
+    """Read a ``.pnl`` file as text; raises ``PnlError`` if it cannot be read or is not text."""
+    name = display if display is not None else str(path)
+    try:
+        data = Path(path).read_bytes()
+    except OSError as err:
+        reason = err.strerror or str(err)
+        raise PnlError(
+            [Diagnostic(Span(name, 1, 1, 1, 1), f"cannot read file: {reason}")]
+        ) from None
+    return decode_source(data, name)
+
+
+def decode_source(data: bytes, name: str) -> Source:
+    """Decode bytes as a UTF-8 text source or raise a 'not a text file' error."""
+    nul = data.find(b"\0")
+    if nul >= 0:
+        line = data.count(b"\n", 0, nul) + 1
+        raise PnlError(
+            [Diagnostic(Span(name, line, 1, line, 2), "not a text file (it contains NUL bytes)")]
+        )
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        line = data.count(b"\n", 0, err.start) + 1
+        raise PnlError(
+            [
+                Diagnostic(
+                    Span(name, line, 1, line, 2),
+                    f"not a text file (invalid UTF-8 at byte {err.start})",
+                )
+            ]
+        ) from None
+    return Source(name, text)
+
+
+class _Program:
+    """All modules of one model, keyed by their resolved path."""
+
+    def __init__(self) -> None:
+        self.modules: list[ast.Module] = []
+        self.seen: set[str] = set()
+        self.diags = Diagnostics()
+
+    def add(self, source: Source, key: str) -> ast.Module | None:
+        self.seen.add(key)
+        self.diags.add_source(source)
+        try:
+            module = parse(source)
+        except PnlError as err:
+            self.diags.items.extend(err.diagnostics)
+            return None
+        self.modules.append(module)
+        return module
+
+    def load_imports(self, module: ast.Module, base: Path | None) -> None:
+        from pnl.stdlib import find
+
+        for imp in module.imports:
+            if imp.is_path:
+                target = (base or Path.cwd()) / imp.target
+                if not target.is_file():
+                    self.diags.error(imp.span, f"unknown import: file '{imp.target}' not found")
+                    continue
+            else:
+                found = find(imp.target)
+                if found is None:
+                    self.diags.error(
+                        imp.span, f"unknown import: no standard library module '{imp.target}'"
+                    )
+                    continue
+                target = found
+            key = str(target.resolve())
+            if key in self.seen:
+                continue
+            display = _display_path(target)
+            try:
+                source = read_source(target, display)
+            except PnlError as err:
+                self.diags.items.extend(
+                    Diagnostic(imp.span, f"cannot import '{imp.target}': {d.message}")
+                    for d in err.diagnostics
+                )
+                continue
+            sub = self.add(source, key)
+            if sub is not None:
+                self.load_imports(sub, target.parent)
+
+
+def _display_path(path: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        from pnl.stdlib import STDLIB_DIR
+
+        try:
+            return "<stdlib>/" + str(path.resolve().relative_to(STDLIB_DIR))
+        except ValueError:
+            return str(path)
+
+
+def _build(prog: _Program, root_module: ast.Module, net: str | None) -> Net:
+    diags = prog.diags
+    diags.raise_if_errors()
+    decls: dict[str, ast.NetDecl] = {}
+    for module in prog.modules:
+        for decl in module.nets:
+            if decl.is_root and module is not root_module:
+                continue  # an imported file contributes its subnets only
+            if decl.name in decls:
+                first = decls[decl.name].span
+                diags.error(
+                    decl.span,
+                    f"duplicate definition '{decl.name}' (first defined at {first.file}:"
+                    f"{first.line})",
+                )
+                continue
+            decls[decl.name] = decl
+    roots = [d for d in root_module.nets if d.is_root]
+    root: ast.NetDecl | None = None
+    src = root_module.source
+    if net is not None:
+        root = next((d for d in roots if d.name == net), None)
+        if root is None:
+            names = ", ".join(d.name for d in roots) or "none"
+            diags.error(Span(src.name, 1, 1, 1, 2), f"no net named '{net}' (nets here: {names})")
+    elif not roots:
+        diags.error(Span(src.name, 1, 1, 1, 2), "no 'net' declaration: a model needs a root net")
+    elif len(roots) > 1:
+        names = ", ".join(d.name for d in roots)
+        diags.error(roots[1].span, f"several root nets ({names}); choose one with --net NAME")
+    else:
+        root = roots[0]
+    diags.raise_if_errors()
+    assert root is not None
+    defs = Resolver(decls, diags).run()
+    diags.raise_if_errors()
+    return elaborate(defs, root.name, diags)
+
+
+def load_file(path: str | Path, net: str | None = None) -> Net:
+    """Load the model in file ``path`` (see the module docstring)."""
+    source = read_source(path)
+    prog = _Program()
+    module = prog.add(source, str(Path(path).resolve()))
+    if module is not None:
+        prog.load_imports(module, Path(path).parent)
+    prog.diags.raise_if_errors()
+    assert module is not None
+    return _build(prog, module, net)
+
+
+def load_text(text: str, name: str = "<string>", net: str | None = None) -> Net:
+    """Load a model from text; imports of paths are relative to the current directory."""
+    source = Source(name, text)
+    prog = _Program()
+    module = prog.add(source, name)
+    if module is not None:
+        prog.load_imports(module, None)
+    prog.diags.raise_if_errors()
+    assert module is not None
+    return _build(prog, module, net)

@@ -1,0 +1,427 @@
+"""Parse ``.pnl`` text into a :class:`pnl.ast.Module` (Lark, LALR(1)).
+
+Syntax errors are collected (the parser resumes after each one) and raised
+together as one :class:`~pnl.diagnostics.PnlError`.
+
+>>> from pnl.span import Source
+>>> mod = parse(Source("m.pnl", "net N { place A = 1; transition T: A -> A; }"))
+>>> [type(m).__name__ for m in mod.nets[0].members]
+['PlaceDecl', 'TransDecl']
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+from typing import Any
+
+from lark import Lark, Token, Transformer, Tree, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from pnl import ast
+from pnl.diagnostics import Diagnostics
+from pnl.span import Source, Span
+
+_GRAMMAR = Path(__file__).with_name("grammar.lark")
+MAX_SYNTAX_ERRORS = 20
+
+
+@functools.cache
+def lark_parser() -> Lark:
+    """The (cached) Lark LALR parser for the pnl grammar."""
+    return Lark(
+        _GRAMMAR.read_text(encoding="utf-8"),
+        parser="lalr",
+        propagate_positions=True,
+        maybe_placeholders=True,
+        cache=False,
+    )
+
+
+class _ToAst(Transformer[Token, Any]):
+    """Parse tree -> AST.  Every node gets a span from Lark's ``meta``."""
+
+    def __init__(self, source: Source) -> None:
+        super().__init__()
+        self.file = source.name
+
+    # -- spans
+    def _span(self, meta: Any) -> Span:
+        if getattr(meta, "empty", True):
+            return Span(self.file, 0, 0, 0, 0)
+        return Span(self.file, meta.line, meta.column, meta.end_line, meta.end_column)
+
+    def _tok(self, tok: Token) -> Span:
+        return Span(
+            self.file,
+            tok.line or 0,
+            tok.column or 0,
+            tok.end_line or tok.line or 0,
+            tok.end_column or (tok.column or 0) + len(tok),
+        )
+
+    # -- module
+    def start(self, items: list[Any]) -> list[Any]:
+        return items
+
+    @v_args(meta=True)
+    def import_decl(self, meta: Any, ch: list[Any]) -> ast.ImportDecl:
+        target = ch[0]
+        if isinstance(target, Token) and target.type == "STRING":
+            return ast.ImportDecl(_unquote(str(target)), True, self._span(meta))
+        return ast.ImportDecl(str(target), False, self._span(meta))
+
+    def dotted(self, ch: list[Token]) -> str:
+        return ".".join(str(t) for t in ch)
+
+    @v_args(meta=True)
+    def net_decl(self, meta: Any, ch: list[Any]) -> ast.NetDecl:
+        return ast.NetDecl(str(ch[0]), True, (), _flatten(ch[1:]), self._span(meta))
+
+    @v_args(meta=True)
+    def subnet_decl(self, meta: Any, ch: list[Any]) -> ast.NetDecl:
+        params = tuple(ch[1] or ())
+        return ast.NetDecl(str(ch[0]), False, params, _flatten(ch[2:]), self._span(meta))
+
+    def params(self, ch: list[Any]) -> list[ast.Param]:
+        return [p for p in ch if p is not None]
+
+    @v_args(meta=True)
+    def param(self, meta: Any, ch: list[Any]) -> ast.Param:
+        return ast.Param(str(ch[0]), ch[1], self._span(meta))
+
+    # -- members
+    def port_decl(self, ch: list[Any]) -> list[ast.PortDecl]:
+        kind = str(ch[0])
+        return [ast.PortDecl(kind, str(t), self._tok(t)) for t in ch[1:]]
+
+    def arc_kind(self, ch: list[Token]) -> str:
+        return str(ch[0])
+
+    def port_kind(self, ch: list[Token]) -> str:
+        return str(ch[0])
+
+    def place_decl(self, ch: list[ast.PlaceDecl]) -> list[ast.PlaceDecl]:
+        return list(ch)
+
+    @v_args(meta=True)
+    def place_item(self, meta: Any, ch: list[Any]) -> ast.PlaceDecl:
+        capacity: ast.Expr | None = None
+        host: str | None = None
+        for opt, value in ch[2:]:
+            if opt == "capacity":
+                capacity = value
+            else:
+                host = value
+        return ast.PlaceDecl(str(ch[0]), ch[1], capacity, host, self._span(meta))
+
+    def capacity(self, ch: list[Any]) -> tuple[str, Any]:
+        return ("capacity", ch[0])
+
+    def host(self, ch: list[Any]) -> tuple[str, Any]:
+        return ("host", ch[0])
+
+    def host_dir(self, ch: list[Token]) -> str:
+        return str(ch[0])
+
+    @v_args(meta=True)
+    def trans_decl(self, meta: Any, ch: list[Any]) -> ast.TransDecl:
+        inputs, outputs = ch[1] if ch[1] is not None else ((), ())
+        return ast.TransDecl(
+            str(ch[0]), inputs, outputs, ch[2], tuple(ch[3:]), self._span(meta), ch[1] is not None
+        )
+
+    def arcs(self, ch: list[Any]) -> tuple[tuple[ast.Arc, ...], tuple[ast.Arc, ...]]:
+        return tuple(ch[0] or ()), tuple(ch[1] or ())
+
+    @v_args(meta=True)
+    def arc_decl(self, meta: Any, ch: list[Any]) -> ast.ArcDecl:
+        return ast.ArcDecl(ch[0], str(ch[1]), ch[2], self._span(meta))
+
+    @v_args(meta=True)
+    def refinement(self, meta: Any, ch: list[Any]) -> ast.Refinement:
+        binds = tuple(b for b in ch[1:] if b is not None)
+        return ast.Refinement(str(ch[0]), binds, self._span(meta))
+
+    def arc_list(self, ch: list[ast.Arc]) -> list[ast.Arc]:
+        return list(ch)
+
+    @v_args(meta=True)
+    def weighted_int(self, meta: Any, ch: list[Any]) -> ast.Arc:
+        return ast.Arc(ast.Num(int(ch[0]), self._tok(ch[0])), ch[1], self._span(meta))
+
+    @v_args(meta=True)
+    def weighted_name(self, meta: Any, ch: list[Any]) -> ast.Arc:
+        return ast.Arc(ast.Ref((str(ch[0]),), self._tok(ch[0])), ch[1], self._span(meta))
+
+    @v_args(meta=True)
+    def weighted_expr(self, meta: Any, ch: list[Any]) -> ast.Arc:
+        return ast.Arc(ch[0], ch[1], self._span(meta))
+
+    @v_args(meta=True)
+    def unit_arc(self, meta: Any, ch: list[Any]) -> ast.Arc:
+        return ast.Arc(None, ch[0], self._span(meta))
+
+    @v_args(meta=True)
+    def ref(self, meta: Any, ch: list[Token]) -> ast.Ref:
+        return ast.Ref(tuple(str(t) for t in ch), self._span(meta))
+
+    def _opt(self, kind: str, meta: Any, value: object) -> ast.TransOption:
+        return ast.TransOption(kind, value, self._span(meta))
+
+    @v_args(meta=True)
+    def inhibit(self, meta: Any, ch: list[Any]) -> ast.TransOption:
+        return self._opt("inhibit", meta, tuple(ch[0]))
+
+    @v_args(meta=True)
+    def read(self, meta: Any, ch: list[Any]) -> ast.TransOption:
+        return self._opt("read", meta, tuple(ch[0]))
+
+    @v_args(meta=True)
+    def delay(self, meta: Any, ch: list[Any]) -> ast.TransOption:
+        return self._opt("delay", meta, ch[0])
+
+    @v_args(meta=True)
+    def priority(self, meta: Any, ch: list[Any]) -> ast.TransOption:
+        return self._opt("priority", meta, ch[0])
+
+    @v_args(meta=True)
+    def guard(self, meta: Any, ch: list[Any]) -> ast.TransOption:
+        return self._opt("guard", meta, ch[0])
+
+    @v_args(meta=True)
+    def action(self, meta: Any, ch: list[Any]) -> ast.TransOption:
+        return self._opt("action", meta, ch[0])
+
+    @v_args(meta=True)
+    def fixed(self, meta: Any, ch: list[Any]) -> ast.Delay:
+        return ast.Delay("fixed", ch[0], None, self._span(meta))
+
+    @v_args(meta=True)
+    def exponential(self, meta: Any, ch: list[Any]) -> ast.Delay:
+        return ast.Delay("exponential", ch[0], ch[1], self._span(meta))
+
+    @v_args(meta=True)
+    def pure_exponential(self, meta: Any, ch: list[Any]) -> ast.Delay:
+        return ast.Delay("exponential", None, ch[0], self._span(meta))
+
+    @v_args(meta=True)
+    def uniform(self, meta: Any, ch: list[Any]) -> ast.Delay:
+        return ast.Delay("uniform", ch[0], ch[1], self._span(meta))
+
+    @v_args(meta=True)
+    def host_call(self, meta: Any, ch: list[Any]) -> ast.HostCallNode:
+        args = tuple(a for a in ch[1:] if a is not None)
+        return ast.HostCallNode(str(ch[0]), args, self._span(meta))
+
+    @v_args(meta=True)
+    def inst_decl(self, meta: Any, ch: list[Any]) -> ast.InstDecl:
+        binds = tuple(b for b in ch[2:] if b is not None)
+        return ast.InstDecl(str(ch[0]), str(ch[1]), binds, self._span(meta), self._tok(ch[1]))
+
+    @v_args(meta=True)
+    def binding(self, meta: Any, ch: list[Any]) -> ast.Binding:
+        return ast.Binding(str(ch[0]), ch[1], self._span(meta))
+
+    @v_args(meta=True)
+    def prop_decl(self, meta: Any, ch: list[Any]) -> ast.PropDecl:
+        kind, expr = ch[1]
+        return ast.PropDecl(str(ch[0]), kind, expr, self._span(meta))
+
+    def p_deadlock(self, ch: list[Any]) -> tuple[str, None]:
+        return ("deadlock_free", None)
+
+    def p_bound(self, ch: list[Any]) -> tuple[str, Any]:
+        return ("bound", ch[0])
+
+    def p_invariant(self, ch: list[Any]) -> tuple[str, Any]:
+        return ("invariant", ch[0])
+
+    def p_reachable(self, ch: list[Any]) -> tuple[str, Any]:
+        return ("reachable", ch[0])
+
+    @v_args(meta=True)
+    def final_decl(self, meta: Any, ch: list[Any]) -> ast.FinalDecl:
+        return ast.FinalDecl(str(ch[0]), ch[1], self._span(meta))
+
+    # -- predicates
+    @v_args(meta=True)
+    def b_or(self, meta: Any, ch: list[Any]) -> ast.BOr:
+        left = ch[0].items if isinstance(ch[0], ast.BOr) else (ch[0],)
+        return ast.BOr((*left, ch[1]), self._span(meta))
+
+    @v_args(meta=True)
+    def b_and(self, meta: Any, ch: list[Any]) -> ast.BAnd:
+        left = ch[0].items if isinstance(ch[0], ast.BAnd) else (ch[0],)
+        return ast.BAnd((*left, ch[1]), self._span(meta))
+
+    @v_args(meta=True)
+    def b_not(self, meta: Any, ch: list[Any]) -> ast.BNot:
+        return ast.BNot(ch[0], self._span(meta))
+
+    @v_args(meta=True)
+    def b_cmp(self, meta: Any, ch: list[Any]) -> ast.Cmp:
+        return ast.Cmp(ch[0], str(ch[1]), ch[2], self._span(meta))
+
+    @v_args(meta=True)
+    def b_true(self, meta: Any, ch: list[Any]) -> ast.BConst:
+        return ast.BConst(True, self._span(meta))
+
+    @v_args(meta=True)
+    def b_false(self, meta: Any, ch: list[Any]) -> ast.BConst:
+        return ast.BConst(False, self._span(meta))
+
+    @v_args(meta=True)
+    def b_mutex(self, meta: Any, ch: list[Any]) -> ast.Mutex:
+        return ast.Mutex(tuple(ch), self._span(meta))
+
+    # -- integer expressions
+    def _bin(self, op: str, meta: Any, ch: list[Any]) -> ast.BinOp:
+        return ast.BinOp(op, ch[0], ch[1], self._span(meta))
+
+    @v_args(meta=True)
+    def add(self, meta: Any, ch: list[Any]) -> ast.BinOp:
+        return self._bin("+", meta, ch)
+
+    @v_args(meta=True)
+    def sub(self, meta: Any, ch: list[Any]) -> ast.BinOp:
+        return self._bin("-", meta, ch)
+
+    @v_args(meta=True)
+    def mul(self, meta: Any, ch: list[Any]) -> ast.BinOp:
+        return self._bin("*", meta, ch)
+
+    @v_args(meta=True)
+    def div(self, meta: Any, ch: list[Any]) -> ast.BinOp:
+        return self._bin("/", meta, ch)
+
+    @v_args(meta=True)
+    def neg(self, meta: Any, ch: list[Any]) -> ast.Neg:
+        return ast.Neg(ch[0], self._span(meta))
+
+    def num(self, ch: list[Token]) -> ast.Num:
+        text = str(ch[0])
+        value: int | float = float(text) if any(c in text for c in ".eE") else int(text)
+        return ast.Num(value, self._tok(ch[0]))
+
+    def string(self, ch: list[Token]) -> ast.Str:
+        return ast.Str(_unquote(str(ch[0])), self._tok(ch[0]))
+
+
+def _unquote(text: str) -> str:
+    body = text[1:-1]
+    return body.replace('\\"', '"').replace("\\\\", "\\")
+
+
+def _flatten(items: list[Any]) -> tuple[Any, ...]:
+    out: list[Any] = []
+    for it in items:
+        if isinstance(it, list):
+            out.extend(it)
+        else:
+            out.append(it)
+    return tuple(out)
+
+
+# ------------------------------------------------------------------- errors
+
+
+_READABLE = {
+    "NAME": "a name",
+    "INT": "an integer",
+    "NUMBER": "a number",
+    "STRING": "a string",
+    "CMP": "a comparison (==, <=, ...)",
+    "$END": "end of file",
+}
+
+
+def _expected_text(expected: set[str]) -> str:
+    parser = lark_parser()
+    names: set[str] = set()
+    for term in expected:
+        if term in _READABLE:
+            names.add(_READABLE[term])
+            continue
+        try:
+            pattern = parser.get_terminal(term).pattern
+        except KeyError:
+            names.add(term)
+            continue
+        if pattern.type == "str":
+            names.add(f"'{pattern.value}'")
+        else:
+            names.add(term.lower())
+    ordered = sorted(names, key=lambda s: (not s.startswith("'"), s))
+    if len(ordered) > 8:
+        ordered = ordered[:8] + ["..."]
+    return ", ".join(ordered)
+
+
+def _describe(tok: Token) -> str:
+    if tok.type == "$END":
+        return "end of file"
+    return f"'{tok}'"
+
+
+def _syntax_error(source: Source, err: UnexpectedInput, diags: Diagnostics) -> None:
+    if isinstance(err, UnexpectedToken):
+        tok = err.token
+        if tok.type == "$END":
+            span = _end_span(source)
+        else:
+            span = Span(
+                source.name,
+                tok.line or 1,
+                tok.column or 1,
+                tok.end_line or tok.line or 1,
+                tok.end_column or (tok.column or 1) + max(1, len(str(tok))),
+            )
+        msg = f"syntax error: unexpected {_describe(tok)}, expected {_expected_text(err.expected)}"
+        diags.error(span, msg)
+    elif isinstance(err, UnexpectedCharacters):
+        ch = source.text[err.pos_in_stream] if err.pos_in_stream < len(source.text) else "?"
+        span = Span(source.name, err.line, err.column, err.line, err.column + 1)
+        diags.error(span, f"syntax error: unexpected character {ch!r}")
+    elif isinstance(err, UnexpectedEOF):
+        diags.error(_end_span(source), "syntax error: unexpected end of file")
+    else:  # pragma: no cover - other UnexpectedInput kinds
+        diags.error(_end_span(source), f"syntax error: {err}")
+
+
+def _end_span(source: Source) -> Span:
+    line = source.text.count("\n") + 1
+    col = len(source.line_text(line)) + 1
+    if col == 1 and line > 1 and not source.line_text(line):
+        line -= 1
+        col = len(source.line_text(line)) + 1
+    return Span(source.name, line, col, line, col + 1)
+
+
+def parse(source: Source) -> ast.Module:
+    """Parse one source; raises ``PnlError`` with all syntax errors found."""
+    diags = Diagnostics({source.name: source})
+    seen_lines: set[int] = set()
+
+    def on_error(err: UnexpectedInput) -> bool:
+        line = getattr(err, "line", 0)
+        if line not in seen_lines:
+            seen_lines.add(line)
+            _syntax_error(source, err, diags)
+        if isinstance(err, UnexpectedToken) and err.token.type == "$END":
+            return False
+        return len(diags.items) < MAX_SYNTAX_ERRORS
+
+    tree: Tree[Token] | None = None
+    try:
+        tree = lark_parser().parse(source.text, on_error=on_error)
+    except UnexpectedInput as err:
+        line = getattr(err, "line", 0)
+        if line not in seen_lines or not diags:
+            _syntax_error(source, err, diags)
+    diags.raise_if_errors()
+    assert tree is not None
+    items = _ToAst(source).transform(tree)
+    imports = tuple(i for i in items if isinstance(i, ast.ImportDecl))
+    nets = tuple(i for i in items if isinstance(i, ast.NetDecl))
+    return ast.Module(source, imports, nets)

@@ -1,0 +1,387 @@
+"""Name resolution: one pass over every ``net``/``subnet`` definition.
+
+For each definition it builds a namespace (parameters, ports, places,
+transitions, instances share one namespace) and checks every local name use:
+undefined or duplicate names, arcs between two places or two transitions,
+inhibitor or read arcs that start at a transition, a port used against its
+direction, unknown subnets, bindings that name no port or parameter.
+Cross-instance references (``cm.HALT_X1``) are checked by the elaborator,
+which knows the instance's subnet.
+
+All errors of the pass are collected and raised together.
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass, field
+
+from pnl import ast
+from pnl.diagnostics import Diagnostics
+from pnl.span import Span
+
+KIND_WORD = {
+    "param": "a parameter",
+    "port": "a port",
+    "place": "a place",
+    "transition": "a transition",
+    "instance": "an instance",
+}
+
+
+@dataclass
+class Definition:
+    """A resolved subnet (or root net) definition."""
+
+    decl: ast.NetDecl
+    kinds: dict[str, str] = field(default_factory=dict)  # name -> param|port|place|...
+    spans: dict[str, Span] = field(default_factory=dict)
+    ports: dict[str, ast.PortDecl] = field(default_factory=dict)
+    params: dict[str, ast.Param] = field(default_factory=dict)
+    # arcs contributed by `arc` statements, per transition name
+    extra_arcs: dict[str, list[tuple[str, ast.Arc]]] = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return self.decl.name
+
+    def ports_of_kind(self, kind: str) -> list[ast.PortDecl]:
+        return [p for p in self.ports.values() if p.kind == kind]
+
+
+def _suggest(name: str, candidates: list[str]) -> str:
+    close = difflib.get_close_matches(name, candidates, n=1)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
+class Resolver:
+    """Resolves all definitions of a program; see the module docstring."""
+
+    def __init__(self, definitions: dict[str, ast.NetDecl], diags: Diagnostics) -> None:
+        self.decls = definitions
+        self.diags = diags
+        self.defs: dict[str, Definition] = {}
+
+    def run(self) -> dict[str, Definition]:
+        for name, decl in self.decls.items():
+            self.defs[name] = self._declare(decl)
+        for d in self.defs.values():
+            self._check(d)
+        return self.defs
+
+    # -- pass 1: the namespace
+    def _declare(self, decl: ast.NetDecl) -> Definition:
+        d = Definition(decl)
+
+        def add(name: str, kind: str, span: Span) -> None:
+            if name in d.kinds:
+                first = d.spans[name]
+                self.diags.error(
+                    span,
+                    f"duplicate name '{name}' in {decl.name}: already declared as "
+                    f"{KIND_WORD[d.kinds[name]]} at line {first.line}",
+                )
+                return
+            d.kinds[name] = kind
+            d.spans[name] = span
+
+        for p in decl.params:
+            add(p.name, "param", p.span)
+            d.params[p.name] = p
+        for m in decl.members:
+            if isinstance(m, ast.PortDecl):
+                if decl.is_root:
+                    self.diags.error(m.span, f"the root net {decl.name} cannot have ports")
+                add(m.name, "port", m.span)
+                d.ports.setdefault(m.name, m)
+            elif isinstance(m, ast.PlaceDecl):
+                add(m.name, "place", m.span)
+            elif isinstance(m, ast.TransDecl):
+                kind = "instance" if m.refinement is not None else "transition"
+                add(m.name, kind, m.span)
+            elif isinstance(m, ast.InstDecl):
+                add(m.name, "instance", m.span)
+        return d
+
+    # -- pass 2: uses
+    def _check(self, d: Definition) -> None:
+        seen_props: dict[str, Span] = {}
+        for m in d.decl.members:
+            if isinstance(m, ast.TransDecl):
+                self._check_transition(d, m)
+            elif isinstance(m, ast.ArcDecl):
+                self._check_arc_decl(d, m)
+            elif isinstance(m, ast.InstDecl):
+                self._check_instance(d, m.subnet, m.subnet_span, m.bindings, m.span, None)
+            elif isinstance(m, ast.PropDecl | ast.FinalDecl):
+                if m.name in seen_props:
+                    self.diags.error(
+                        m.span,
+                        f"duplicate property name '{m.name}' "
+                        f"(first at line {seen_props[m.name].line})",
+                    )
+                seen_props.setdefault(m.name, m.span)
+                if m.expr is not None:
+                    self._check_bexpr(d, m.expr)
+
+    def _kind(self, d: Definition, ref: ast.Ref) -> str | None:
+        return d.kinds.get(ref.parts[0])
+
+    def place_ref(self, d: Definition, ref: ast.Ref, role: str) -> bool:
+        """Check that ``ref`` can name a place in ``d``; report and return False if not."""
+        head = ref.parts[0]
+        kind = d.kinds.get(head)
+        if kind is None:
+            cands = [n for n, k in d.kinds.items() if k in ("place", "port", "instance")]
+            self.diags.error(ref.span, f"undefined place '{head}'{_suggest(head, cands)}")
+            return False
+        if len(ref.parts) > 1:
+            if kind != "instance":
+                self.diags.error(
+                    ref.span, f"'{head}' is {KIND_WORD[kind]}, not an instance: '{ref.text}'"
+                )
+                return False
+            return True  # checked by the elaborator
+        if kind in ("place", "port"):
+            return True
+        if kind == "transition":
+            self.diags.error(ref.span, f"arc between two transitions: '{head}' is a transition")
+        elif kind == "instance":
+            self.diags.error(
+                ref.span, f"'{head}' is an instance, not a place (name one of its places)"
+            )
+        else:
+            self.diags.error(ref.span, f"'{head}' is a parameter, not a place ({role})")
+        return False
+
+    def _check_port_use(self, d: Definition, arc: ast.Arc, role: str) -> None:
+        head = arc.ref.parts[0]
+        if len(arc.ref.parts) != 1 or d.kinds.get(head) != "port":
+            return
+        port = d.ports[head]
+        if port.kind == "in" and role == "output":
+            self.diags.error(
+                arc.ref.span,
+                f"port mismatch: '{head}' is an in port of {d.name}; the subnet may not put "
+                "tokens into it (make it 'shared')",
+            )
+        if port.kind == "out" and role == "input":
+            self.diags.error(
+                arc.ref.span,
+                f"port mismatch: '{head}' is an out port of {d.name}; the subnet may not take "
+                "tokens from it (make it 'shared')",
+            )
+
+    def _check_arcs(self, d: Definition, arcs: tuple[ast.Arc, ...], role: str) -> None:
+        for arc in arcs:
+            if self.place_ref(d, arc.ref, role):
+                self._check_port_use(d, arc, role)
+            if arc.weight is not None:
+                self._check_int_expr(d, arc.weight)
+
+    def _check_transition(self, d: Definition, t: ast.TransDecl) -> None:
+        self._check_arcs(d, t.inputs, "input")
+        self._check_arcs(d, t.outputs, "output")
+        seen: dict[str, Span] = {}
+        for opt in t.options:
+            if opt.kind in seen and opt.kind not in ("inhibit", "read"):
+                self.diags.error(opt.span, f"duplicate '{opt.kind}' on transition {t.name}")
+            seen.setdefault(opt.kind, opt.span)
+            if t.refinement is not None:
+                self.diags.error(
+                    opt.span,
+                    f"substitution transition {t.name} cannot have '{opt.kind}': its subnet "
+                    "defines the behaviour",
+                )
+                continue
+            if opt.kind in ("inhibit", "read"):
+                assert isinstance(opt.value, tuple)
+                self._check_arcs(d, opt.value, opt.kind)
+            elif opt.kind == "delay":
+                assert isinstance(opt.value, ast.Delay)
+                for e in (opt.value.first, opt.value.second):
+                    if e is not None:
+                        self._check_int_expr(d, e)
+            elif opt.kind == "priority":
+                assert not isinstance(opt.value, tuple)
+                self._check_int_expr(d, opt.value)  # type: ignore[arg-type]
+            else:
+                assert isinstance(opt.value, ast.HostCallNode)
+                for a in opt.value.args:
+                    self._check_int_expr(d, a)
+        if t.refinement is not None:
+            r = t.refinement
+            if not t.has_arcs:
+                self.diags.error(t.span, f"substitution transition {t.name} needs its arcs")
+            for arc in (*t.inputs, *t.outputs):
+                if arc.weight is not None:
+                    self.diags.error(arc.span, "arcs of a substitution transition carry no weight")
+            self._check_instance(d, r.subnet, r.span, r.bindings, t.span, t)
+
+    def _check_arc_decl(self, d: Definition, a: ast.ArcDecl) -> None:
+        src, dst = a.source.ref, a.target.ref
+        sk = self._kind(d, src) if len(src.parts) == 1 else "place"
+        tk = self._kind(d, dst) if len(dst.parts) == 1 else "place"
+        for ref, kind in ((src, sk), (dst, tk)):
+            if kind is None:
+                cands = list(d.kinds)
+                head = ref.parts[0]
+                self.diags.error(ref.span, f"undefined name '{head}'{_suggest(head, cands)}")
+        if sk is None or tk is None:
+            return
+        placeish = ("place", "port")
+        if a.source.weight is not None and a.target.weight is not None:
+            self.diags.error(a.span, "give the arc weight on one side only")
+        if a.kind in ("-o", "--"):
+            what = "an inhibitor" if a.kind == "-o" else "a read"
+            if sk == "transition":
+                self.diags.error(
+                    src.span,
+                    f"{what} arc must go from a place to a transition; '{src.text}' is a "
+                    "transition",
+                )
+                return
+            if tk in placeish:
+                self.diags.error(a.span, f"{what} arc must end at a transition, not a place")
+                return
+        if sk in placeish and tk in placeish:
+            self.diags.error(
+                a.span, f"arc between two places: '{src.text}' and '{dst.text}' are places"
+            )
+            return
+        if sk == "transition" and tk == "transition":
+            self.diags.error(
+                a.span,
+                f"arc between two transitions: '{src.text}' and '{dst.text}' are transitions",
+            )
+            return
+        for ref, kind in ((src, sk), (dst, tk)):
+            if kind not in ("place", "port", "transition"):
+                self.diags.error(ref.span, f"'{ref.text}' is {KIND_WORD[kind]}, not a node")
+                return
+        if tk == "transition":
+            role = {"->": "input", "-o": "inhibit", "--": "read"}[a.kind]
+            tname, arc = dst.text, ast.Arc(a.source.weight or a.target.weight, src, a.span)
+        else:
+            role, tname = "output", src.text
+            arc = ast.Arc(a.source.weight or a.target.weight, dst, a.span)
+        self._check_port_use(d, arc, role)
+        if arc.weight is not None:
+            self._check_int_expr(d, arc.weight)
+        d.extra_arcs.setdefault(tname, []).append((role, arc))
+
+    def _check_instance(
+        self,
+        d: Definition,
+        subnet: str,
+        subnet_span: Span,
+        bindings: tuple[ast.Binding, ...],
+        span: Span,
+        subst: ast.TransDecl | None,
+    ) -> None:
+        target = self.defs.get(subnet)
+        if target is None:
+            cands = [n for n, x in self.defs.items() if not x.decl.is_root]
+            self.diags.error(subnet_span, f"undefined subnet '{subnet}'{_suggest(subnet, cands)}")
+            return
+        if target.decl.is_root:
+            self.diags.error(subnet_span, f"'{subnet}' is a net, not a subnet")
+            return
+        bound: dict[str, Span] = {}
+        for b in bindings:
+            if b.name in bound:
+                self.diags.error(b.span, f"'{b.name}' is bound twice")
+                continue
+            bound[b.name] = b.span
+            kind = target.kinds.get(b.name)
+            if kind == "param":
+                self._check_int_expr(d, b.value)
+            elif kind == "port":
+                if subst is not None and target.ports[b.name].kind in ("in", "out"):
+                    self.diags.error(
+                        b.span,
+                        f"port mismatch: '{b.name}' is an {target.ports[b.name].kind} port; a "
+                        f"substitution transition binds it to its own "
+                        f"{'input' if target.ports[b.name].kind == 'in' else 'output'} places",
+                    )
+                elif not isinstance(b.value, ast.Ref):
+                    self.diags.error(b.value.span, f"port '{b.name}' must be bound to a place")
+                else:
+                    self.place_ref(d, b.value, "port binding")
+            else:
+                cands = [n for n, k in target.kinds.items() if k in ("param", "port")]
+                self.diags.error(
+                    b.span,
+                    f"port mismatch: subnet {subnet} has no port or parameter "
+                    f"'{b.name}'{_suggest(b.name, cands)}",
+                )
+        for p in target.params.values():
+            if p.default is None and p.name not in bound:
+                self.diags.error(span, f"missing parameter '{p.name}' of subnet {subnet}")
+        if subst is None:
+            for port in target.ports.values():
+                if port.name not in bound:
+                    self.diags.error(
+                        span,
+                        f"port mismatch: instance of {subnet} does not bind port '{port.name}'",
+                    )
+            return
+        for kind, arcs, word in (("in", subst.inputs, "input"), ("out", subst.outputs, "output")):
+            ports = target.ports_of_kind(kind)
+            if len(ports) != len(arcs):
+                names = ", ".join(p.name for p in ports) or "none"
+                self.diags.error(
+                    span,
+                    f"port mismatch: subnet {subnet} has {len(ports)} {kind} port(s) ({names}) "
+                    f"but substitution transition {subst.name} has {len(arcs)} {word} place(s)",
+                )
+        for port in target.ports_of_kind("shared"):
+            if port.name not in bound:
+                self.diags.error(
+                    span, f"port mismatch: {subst.name} does not bind shared port '{port.name}'"
+                )
+
+    def _check_int_expr(self, d: Definition, e: ast.Expr) -> None:
+        if isinstance(e, ast.Ref):
+            if len(e.parts) > 1 or d.kinds.get(e.parts[0]) != "param":
+                kind = d.kinds.get(e.parts[0])
+                if kind is None:
+                    cands = list(d.params)
+                    self.diags.error(
+                        e.span, f"undefined parameter '{e.text}'{_suggest(e.text, cands)}"
+                    )
+                else:
+                    self.diags.error(
+                        e.span, f"'{e.text}' is {KIND_WORD[kind]}; a constant is needed here"
+                    )
+        elif isinstance(e, ast.BinOp):
+            self._check_int_expr(d, e.left)
+            self._check_int_expr(d, e.right)
+        elif isinstance(e, ast.Neg):
+            self._check_int_expr(d, e.operand)
+
+    def _check_bexpr(self, d: Definition, e: ast.BExpr) -> None:
+        if isinstance(e, ast.Cmp):
+            self._check_lin(d, e.left)
+            self._check_lin(d, e.right)
+        elif isinstance(e, ast.BAnd | ast.BOr):
+            for i in e.items:
+                self._check_bexpr(d, i)
+        elif isinstance(e, ast.BNot):
+            self._check_bexpr(d, e.item)
+        elif isinstance(e, ast.Mutex):
+            for r in e.refs:
+                self.place_ref(d, r, "property")
+
+    def _check_lin(self, d: Definition, e: ast.Expr) -> None:
+        if isinstance(e, ast.Ref):
+            if len(e.parts) == 1 and d.kinds.get(e.parts[0]) == "param":
+                return
+            self.place_ref(d, e, "property")
+        elif isinstance(e, ast.BinOp):
+            self._check_lin(d, e.left)
+            self._check_lin(d, e.right)
+        elif isinstance(e, ast.Neg):
+            self._check_lin(d, e.operand)
+        elif isinstance(e, ast.Str):
+            self.diags.error(e.span, "a string cannot appear in a marking expression")
