@@ -1,0 +1,302 @@
+"""Read P/T nets from PNML (ISO/IEC 15909-2) into a :class:`~pnl.ir.Net`.
+
+Reads places (name, initial marking), transitions, arcs (inscription = weight), flattening
+every ``<page>`` (nested pages and reference nodes included) of the first ``<net>``.
+Inhibitor arcs are recognised in the dialects real tools write:
+
+* TAPAAL / ISO-style: ``<arc ... type="inhibitor">`` (also ``"read"``/``"test"`` arcs);
+* PIPE: ``<type value="inhibitor"/>`` child, values written ``Default,2``;
+* ProM / pm4py: ``<arctype><text>inhibitor</text></arctype>`` (also ``reset``: rejected);
+* SNAKES: ``<inscription><text>...</text></inscription>`` with ``<type>inhibitor</type>``
+  or a ``<toolspecific>`` marker ``inhibitor``.
+
+The XML is parsed with :mod:`defusedxml`, which refuses entity expansion (billion laughs)
+and external entities.  Problems are reported as :class:`~pnl.diagnostics.PnlError` naming
+the file and, where known, the line.  Names: the ``<name><text>`` of a node if it is unique,
+else its id; the net keeps a map from names back to PNML ids (:func:`read_pnml_ids`).
+
+>>> net = loads_pnml('''<pnml><net id="n" type="http://www.pnml.org/version-2009/grammar/ptnet">
+... <page id="g"><place id="p"><initialMarking><text>2</text></initialMarking></place>
+... <transition id="t"/><arc id="a" source="p" target="t"><inscription><text>2</text>
+... </inscription></arc></page></net></pnml>''')
+>>> net.initial_marking(), net.transitions[0].pre
+((2,), ((0, 2),))
+"""
+
+from __future__ import annotations
+
+import re
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import defusedxml.ElementTree as DET
+from defusedxml import DefusedXmlException
+
+from pnl.build import NetBuilder
+from pnl.diagnostics import Diagnostic, PnlError
+from pnl.ir import And as PAnd
+from pnl.ir import Compare, Final, Net, Predicate
+from pnl.span import Span
+
+
+def _local(tag: str) -> str:
+    return tag.rsplit("}", 1)[-1] if "}" in tag else tag
+
+
+def _child(el: ET.Element, name: str) -> ET.Element | None:
+    for c in el:
+        if _local(c.tag) == name:
+            return c
+    return None
+
+
+def _text(el: ET.Element | None) -> str | None:
+    """The ``<text>`` (ISO) or ``<value>`` (PIPE) content of a label element."""
+    if el is None:
+        return None
+    for key in ("text", "value"):
+        c = _child(el, key)
+        if c is not None:
+            return (c.text or "").strip()
+    if el.text and el.text.strip():
+        return el.text.strip()
+    return None
+
+
+@dataclass
+class _Raw:
+    places: dict[str, tuple[str | None, int]] = field(default_factory=dict)  # id -> name, m0
+    transitions: dict[str, str | None] = field(default_factory=dict)
+    arcs: list[tuple[str, str, str, int, str]] = field(default_factory=list)
+    refs: dict[str, str] = field(default_factory=dict)  # reference node id -> referenced id
+    finals: list[dict[str, int]] = field(default_factory=list)
+
+
+_INT = re.compile(r"^\s*(?:[A-Za-z_][\w ]*,)?\s*(\d+)\s*$")
+
+
+class _Reader:
+    def __init__(self, file: str) -> None:
+        self.file = file
+        self.errors: list[Diagnostic] = []
+
+    def err(self, msg: str) -> None:
+        self.errors.append(Diagnostic(Span(self.file, 1, 1, 1, 2), msg))
+
+    def number(self, text: str | None, what: str, default: int) -> int:
+        if text is None or text == "":
+            return default
+        m = _INT.match(text)
+        if not m:
+            self.err(f"{what}: expected a non-negative integer, got {text!r}")
+            return default
+        return int(m.group(1))
+
+    def arc_kind(self, arc: ET.Element) -> str:
+        kind = arc.get("type")
+        t = _child(arc, "type")
+        if t is not None:
+            kind = t.get("value") or _text(t) or kind
+        at = _child(arc, "arctype")
+        if at is not None:
+            kind = _text(at) or kind
+        for ts in arc:
+            if _local(ts.tag) == "toolspecific":
+                for c in ts.iter():
+                    if _local(c.tag) in ("inhibitor", "inhibitorArc"):
+                        kind = "inhibitor"
+        kind = (kind or "normal").strip().lower()
+        aliases = {
+            "normal": "normal",
+            "regular": "normal",
+            "": "normal",
+            "inhibitor": "inhibitor",
+            "inhibitorarc": "inhibitor",
+            "inhibit": "inhibitor",
+            "read": "read",
+            "test": "read",
+            "reset": "reset",
+            "transport": "transport",
+        }
+        if kind not in aliases:
+            self.err(f"arc {arc.get('id')!r}: unknown arc type {kind!r}")
+            return "normal"
+        return aliases[kind]
+
+    def walk(self, page: ET.Element, raw: _Raw) -> None:
+        for el in page:
+            tag = _local(el.tag)
+            eid = el.get("id")
+            if tag == "page":
+                self.walk(el, raw)
+            elif tag in ("place", "transition") and eid is None:
+                self.err(f"a <{tag}> without an id")
+            elif tag == "place":
+                assert eid is not None
+                name = _text(_child(el, "name"))
+                m0 = self.number(
+                    _text(_child(el, "initialMarking")), f"place {eid!r} initial marking", 0
+                )
+                if eid in raw.places or eid in raw.transitions:
+                    self.err(f"duplicate node id {eid!r}")
+                raw.places[eid] = (name, m0)
+            elif tag == "transition":
+                assert eid is not None
+                if eid in raw.places or eid in raw.transitions:
+                    self.err(f"duplicate node id {eid!r}")
+                raw.transitions[eid] = _text(_child(el, "name"))
+            elif tag in ("referencePlace", "referenceTransition"):
+                ref = el.get("ref")
+                if eid is None or ref is None:
+                    self.err(f"a <{tag}> without id or ref")
+                else:
+                    raw.refs[eid] = ref
+            elif tag == "arc":
+                src, dst = el.get("source"), el.get("target")
+                if src is None or dst is None:
+                    self.err(f"arc {eid!r} without source or target")
+                    continue
+                kind = self.arc_kind(el)
+                w = self.number(_text(_child(el, "inscription")), f"arc {eid!r} inscription", 1)
+                if w < 1 and kind != "reset":
+                    self.err(f"arc {eid!r}: weight {w} must be >= 1")
+                raw.arcs.append((src, dst, kind, w, eid or f"{src}->{dst}"))
+
+    def finals(self, net: ET.Element, raw: _Raw) -> None:
+        fm = _child(net, "finalmarkings")
+        if fm is None:
+            return
+        for mk in fm:
+            if _local(mk.tag) != "marking":
+                continue
+            d: dict[str, int] = {}
+            for pl in mk:
+                ref = pl.get("idref")
+                if ref is not None:
+                    d[ref] = self.number(_text(pl), f"final marking of {ref!r}", 0)
+            raw.finals.append(d)
+
+
+def _resolve(ref: str, raw: _Raw) -> str:
+    seen = set()
+    while ref in raw.refs and ref not in seen:
+        seen.add(ref)
+        ref = raw.refs[ref]
+    return ref
+
+
+def _unique_names(ids: list[str], names: dict[str, str | None]) -> dict[str, str]:
+    """Use the node's name when it is present and unique among all nodes, else its id."""
+    count: dict[str, int] = {}
+    for i in ids:
+        n = names[i]
+        if n:
+            count[n] = count.get(n, 0) + 1
+    out: dict[str, str] = {}
+    used: set[str] = set()
+    for i in ids:
+        n = names[i]
+        cand = n if n and count[n] == 1 else i
+        while cand in used:
+            cand = cand + "_"
+        used.add(cand)
+        out[i] = cand
+    return out
+
+
+def loads_pnml(text: str | bytes, file: str = "<pnml>") -> Net:
+    """Parse PNML text.  Raises :class:`PnlError` on malformed or unsupported input."""
+    return _parse(text, file)[0]
+
+
+def load_pnml(path: str) -> Net:
+    """Parse the PNML file at ``path``."""
+    try:
+        data = Path(path).read_bytes()
+    except OSError as e:
+        raise PnlError([Diagnostic(Span(path, 0, 0, 0, 0), f"cannot read: {e.strerror}")]) from e
+    return _parse(data, path)[0]
+
+
+def read_pnml_ids(path: str) -> tuple[Net, dict[str, str]]:
+    """Parse ``path``; also return the map from PNML node id to the name used in the Net."""
+    return _parse(Path(path).read_bytes(), path)
+
+
+def _parse(text: str | bytes, file: str) -> tuple[Net, dict[str, str]]:
+    reader = _Reader(file)
+    try:
+        root = DET.fromstring(text)
+    except DefusedXmlException as e:
+        raise PnlError(
+            [Diagnostic(Span(file, 1, 1, 1, 2), f"refused unsafe XML ({type(e).__name__})")]
+        ) from e
+    except ET.ParseError as e:
+        line, col = e.position
+        raise PnlError(
+            [Diagnostic(Span(file, line, col + 1, line, col + 2), f"malformed XML: {e}")]
+        ) from e
+    if _local(root.tag) != "pnml":
+        raise PnlError([Diagnostic(Span(file, 1, 1, 1, 2), "not PNML: the root is not <pnml>")])
+    nets = [c for c in root if _local(c.tag) == "net"]
+    if not nets:
+        raise PnlError([Diagnostic(Span(file, 1, 1, 1, 2), "no <net> element")])
+    net_el = nets[0]
+    ntype = (net_el.get("type") or "").lower()
+    if any(k in ntype for k in ("symmetricnet", "highlevel", "hlpn", "coloured", "colored")):
+        raise PnlError(
+            [Diagnostic(Span(file, 1, 1, 1, 2), f"unsupported net type {ntype!r} (P/T only)")]
+        )
+    raw = _Raw()
+    reader.walk(net_el, raw)
+    reader.finals(net_el, raw)
+    net_name = _text(_child(net_el, "name")) or net_el.get("id") or Path(file).stem
+    ids = list(raw.places) + list(raw.transitions)
+    all_names: dict[str, str | None] = {i: raw.places[i][0] for i in raw.places}
+    all_names.update(raw.transitions)
+    names = _unique_names(ids, all_names)
+    b = NetBuilder(net_name)
+    for pid, (_, m0) in raw.places.items():
+        b.place(names[pid], m0)
+    pre: dict[str, dict[str, int]] = {t: {} for t in raw.transitions}
+    post: dict[str, dict[str, int]] = {t: {} for t in raw.transitions}
+    inh: dict[str, dict[str, int]] = {t: {} for t in raw.transitions}
+    read: dict[str, dict[str, int]] = {t: {} for t in raw.transitions}
+    for src0, dst0, kind, w, aid in raw.arcs:
+        src, dst = _resolve(src0, raw), _resolve(dst0, raw)
+        if kind in ("reset", "transport"):
+            reader.err(f"arc {aid!r}: {kind} arcs are not supported")
+            continue
+        if src in raw.places and dst in raw.transitions:
+            pl, tr = names[src], dst
+            if kind == "normal":
+                pre[tr][pl] = pre[tr].get(pl, 0) + w
+            elif kind == "inhibitor":
+                inh[tr][pl] = min(inh[tr].get(pl, w), w)
+            else:
+                read[tr][pl] = max(read[tr].get(pl, 0), w)
+        elif src in raw.transitions and dst in raw.places:
+            if kind != "normal":
+                reader.err(f"arc {aid!r}: a {kind} arc must go from a place to a transition")
+                continue
+            pl = names[dst]
+            post[src][pl] = post[src].get(pl, 0) + w
+        else:
+            reader.err(f"arc {aid!r} must join a place and a transition ({src0} -> {dst0})")
+    for tid in raw.transitions:
+        b.transition(names[tid], pre[tid], post[tid], inh[tid], read[tid])
+    pix = {names[p]: i for i, p in enumerate(raw.places)}
+    for k, fmk in enumerate(raw.finals):
+        terms: list[Predicate] = []
+        bad = [r for r in fmk if r not in raw.places]
+        if bad:
+            reader.err(f"final marking refers to unknown place(s) {', '.join(bad)}")
+            continue
+        for pid in raw.places:
+            terms.append(Compare(((pix[names[pid]], 1),), "==", fmk.get(pid, 0)))
+        pred: Predicate = PAnd(tuple(terms)) if len(terms) != 1 else terms[0]
+        b.finals.append(Final(f"final{k}", pred, Span(file, 1, 1, 1, 2)))
+    if reader.errors:
+        raise PnlError(reader.errors)
+    return b.build(), {i: names[i] for i in ids}

@@ -1,0 +1,467 @@
+"""Explicit-state exploration: the reachability graph of an untimed net.
+
+The interface is the :class:`Explorer` protocol: ``explore(compiled, budget, progress)``
+returns a :class:`StateSpace`.  A :class:`CompiledNet` is the successor function compiled from
+a :class:`~pnl.ir.Net` into dense arrays (enabling thresholds, inhibitor thresholds, capacity
+limits, change vectors), so the inner loop can be replaced by generated native code without
+changing either side of the interface.
+
+:class:`VectorExplorer` (the default) explores breadth first, one frontier chunk at a time,
+with every transition tested on the whole chunk at once (numpy).  Markings are stored once,
+in the smallest integer type that holds them; the visited set is a sorted array of 64-bit
+keys (a random linear hash of the marking) with the state index beside it.  Every key hit is
+verified against the stored marking, so a hash collision can never merge two states: it
+raises :class:`HashCollision` and :func:`explore` retries with another hash.
+
+States are numbered in breadth-first order, so ``parent`` links give shortest firing
+sequences (:meth:`StateSpace.path`).
+
+>>> from pnl.build import NetBuilder
+>>> b = NetBuilder("n"); _ = b.place("A", 2); _ = b.place("B")
+>>> _ = b.transition("T", pre={"A": 1}, post={"B": 1})
+>>> ss = explore(compile_net(b.build()))
+>>> ss.n_states, ss.n_edges, ss.complete, ss.markings.tolist()
+(3, 2, True, [[2, 0], [1, 1], [0, 2]])
+>>> [ss.net.labels[t] for t in ss.path(2)]
+['T', 'T']
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Collection, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+from pnl.ir import Net
+
+IntArray = npt.NDArray[np.int64]
+Progress = Callable[[int, int, int], None]  # (states, frontier left, depth)
+
+_BIG = np.iinfo(np.int64).max // 4
+
+
+@dataclass(frozen=True)
+class CompiledNet:
+    """The successor function of an untimed net as arrays (one row per transition).
+
+    ``t`` is enabled in ``m`` iff ``m[need_idx[t]] >= need_val[t]`` (input and read arcs),
+    ``m[inh_idx[t]] < inh_val[t]`` (inhibitor arcs) and ``m[cap_idx[t]] <= cap_val[t]``
+    (capacities of output places, as :func:`pnl.firing.is_enabled`); firing adds
+    ``delta[t]``.  ``sure[t]`` marks moves that count against a deadlock for sure (net moves
+    without a host guard); ``move[t]`` marks moves of the net (not of the host).
+    """
+
+    n_places: int
+    labels: tuple[str, ...]
+    initial: IntArray
+    delta: IntArray  # (T, P)
+    need_idx: tuple[IntArray, ...]
+    need_val: tuple[IntArray, ...]
+    inh_idx: tuple[IntArray, ...]
+    inh_val: tuple[IntArray, ...]
+    cap_idx: tuple[IntArray, ...]
+    cap_val: tuple[IntArray, ...]
+    move: npt.NDArray[np.bool_]
+    sure: npt.NDArray[np.bool_]
+
+    @property
+    def n_transitions(self) -> int:
+        return len(self.labels)
+
+    def enabled(self, t: int, m: Sequence[int]) -> bool:
+        """Scalar reference of the vector test (used by tests and replays)."""
+        mm = np.asarray(m, dtype=np.int64)
+        return bool(
+            np.all(mm[self.need_idx[t]] >= self.need_val[t])
+            and np.all(mm[self.inh_idx[t]] < self.inh_val[t])
+            and np.all(mm[self.cap_idx[t]] <= self.cap_val[t])
+        )
+
+
+def compile_net(
+    net: Net,
+    uncapped: Collection[int] = (),
+    move: Sequence[bool] | None = None,
+    sure: Sequence[bool] | None = None,
+) -> CompiledNet:
+    """Compile ``net`` (its arcs and capacities; timing, guards and priorities are ignored)."""
+    n_p, n_t = len(net.places), len(net.transitions)
+    delta = np.zeros((n_t, n_p), dtype=np.int64)
+    need_i, need_v, inh_i, inh_v, cap_i, cap_v = [], [], [], [], [], []
+    for t in net.transitions:
+        need: dict[int, int] = {}
+        for p, w in (*t.pre, *t.read):
+            need[p] = max(need.get(p, 0), w)
+        pre = dict(t.pre)
+        for p, w in t.pre:
+            delta[t.index, p] -= w
+        for p, w in t.post:
+            delta[t.index, p] += w
+        caps: dict[int, int] = {}
+        if t.index not in uncapped:
+            for p, w in t.post:
+                c = net.places[p].capacity
+                if c is not None:
+                    caps[p] = c + pre.get(p, 0) - w  # m[p] - pre + post <= c
+        for store_i, store_v, d in (
+            (need_i, need_v, need),
+            (inh_i, inh_v, dict(t.inhibit)),
+            (cap_i, cap_v, caps),
+        ):
+            keys = sorted(d)
+            store_i.append(np.array(keys, dtype=np.int64))
+            store_v.append(np.array([d[k] for k in keys], dtype=np.int64))
+    return CompiledNet(
+        n_places=n_p,
+        labels=tuple(t.name for t in net.transitions),
+        initial=np.array(net.initial_marking(), dtype=np.int64),
+        delta=delta,
+        need_idx=tuple(need_i),
+        need_val=tuple(need_v),
+        inh_idx=tuple(inh_i),
+        inh_val=tuple(inh_v),
+        cap_idx=tuple(cap_i),
+        cap_val=tuple(cap_v),
+        move=np.array(move if move is not None else [True] * n_t, dtype=bool),
+        sure=np.array(sure if sure is not None else [True] * n_t, dtype=bool),
+    )
+
+
+@dataclass(frozen=True)
+class Budget:
+    """Limits of one exploration.  ``None`` means unlimited."""
+
+    max_states: int | None = None
+    timeout: float | None = None
+    keep_edges: bool = True
+    max_stored_edges: int = 20_000_000  # ~10 bytes each; beyond it edges are counted only
+
+
+@dataclass
+class StateSpace:
+    """The result of an exploration (possibly partial: see ``complete`` and ``reason``)."""
+
+    net: CompiledNet
+    markings: npt.NDArray[Any]  # (n, P), BFS order, smallest integer dtype
+    parent: npt.NDArray[np.int32]  # -1 for the initial marking
+    via: npt.NDArray[np.int32]  # transition from the parent
+    n_edges: int  # (marking, transition) firings from explored markings
+    edges: tuple[npt.NDArray[np.int32], npt.NDArray[np.int32], npt.NDArray[np.int32]] | None
+    dead: npt.NDArray[np.int64]  # markings where nothing at all is enabled
+    stuck: npt.NDArray[np.int64]  # markings where no sure net move is enabled (superset)
+    complete: bool
+    reason: str | None = None  # why it is not complete
+    seconds: float = 0.0
+    explored: int = 0  # markings whose successors were all computed
+    depth: int = 0
+    stats: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def n_states(self) -> int:
+        return int(self.markings.shape[0])
+
+    def path(self, i: int) -> list[int]:
+        """The transitions of a shortest firing sequence from the initial marking to ``i``."""
+        out: list[int] = []
+        while self.parent[i] >= 0:
+            out.append(int(self.via[i]))
+            i = int(self.parent[i])
+        out.reverse()
+        return out
+
+    def marking(self, i: int) -> tuple[int, ...]:
+        return tuple(int(v) for v in self.markings[i])
+
+    def bytes_per_state(self) -> float:
+        """Bytes held per stored state (markings, keys, BFS links; edges excluded)."""
+        total = self.markings.nbytes + self.parent.nbytes + self.via.nbytes
+        total += self.stats.get("index_bytes", 0)
+        return total / max(1, self.n_states)
+
+    def to_networkx(self) -> Any:
+        """The reachability graph as a ``networkx.MultiDiGraph``.
+
+        Nodes are state indices with attribute ``marking``; edges carry ``transition``
+        (its name).  Needs the stored edges (``Budget.keep_edges``).
+        """
+        import networkx as nx
+
+        if self.edges is None:
+            raise ValueError("the edges were not stored (budget); re-explore with keep_edges")
+        g = nx.MultiDiGraph()
+        for i in range(self.n_states):
+            g.add_node(i, marking=self.marking(i))
+        src, dst, tr = self.edges
+        labels = self.net.labels
+        g.add_edges_from(
+            (int(s), int(d), {"transition": labels[int(t)]})
+            for s, d, t in zip(src, dst, tr, strict=True)
+        )
+        return g
+
+
+class HashCollision(Exception):
+    """Two different markings got the same 64-bit key (retry with another hash)."""
+
+
+class Explorer(Protocol):
+    """Anything that computes a :class:`StateSpace` from a :class:`CompiledNet`."""
+
+    def explore(
+        self, net: CompiledNet, budget: Budget, progress: Progress | None = None
+    ) -> StateSpace: ...
+
+
+def _dtype_for(maxval: int) -> npt.DTypeLike:
+    if maxval < 256:
+        return np.uint8
+    if maxval < 65536:
+        return np.uint16
+    if maxval < 2**31:
+        return np.int32
+    return np.int64
+
+
+class _Store:
+    """A growable (n, P) array of markings in the smallest dtype that fits."""
+
+    def __init__(self, n_places: int) -> None:
+        self.arr: npt.NDArray[Any] = np.zeros((1024, n_places), dtype=np.uint8)
+        self.n = 0
+
+    def append(self, rows: IntArray) -> None:
+        k = rows.shape[0]
+        if k == 0:
+            return
+        mx = int(rows.max()) if rows.size else 0
+        need_dt = np.result_type(self.arr.dtype, _dtype_for(mx))
+        if need_dt != self.arr.dtype:
+            self.arr = self.arr.astype(need_dt)
+        if self.n + k > self.arr.shape[0]:
+            new = np.zeros((max(2 * self.arr.shape[0], self.n + k), self.arr.shape[1]), need_dt)
+            new[: self.n] = self.arr[: self.n]
+            self.arr = new
+        self.arr[self.n : self.n + k] = rows
+        self.n += k
+
+    def rows(self, lo: int, hi: int) -> IntArray:
+        return self.arr[lo:hi].astype(np.int64)
+
+    def take(self, idx: npt.NDArray[Any]) -> npt.NDArray[Any]:
+        return self.arr[idx]
+
+    def final(self) -> npt.NDArray[Any]:
+        return self.arr[: self.n].copy()
+
+
+class VectorExplorer:
+    """Breadth-first exploration vectorised over frontier chunks (see the module doc)."""
+
+    def __init__(self, chunk: int = 16384, seed: int = 0x5EED) -> None:
+        self.chunk = chunk
+        self.seed = seed
+
+    def explore(
+        self, net: CompiledNet, budget: Budget = Budget(), progress: Progress | None = None
+    ) -> StateSpace:
+        t0 = time.monotonic()
+        n_p, n_t = net.n_places, net.n_transitions
+        rng = np.random.default_rng(self.seed)
+        coef = rng.integers(1, 2**63, size=n_p, dtype=np.uint64) * np.uint64(2) + np.uint64(1)
+
+        def keys_of(rows: IntArray) -> npt.NDArray[np.uint64]:
+            if n_p == 0:
+                return np.zeros(rows.shape[0], dtype=np.uint64)
+            with np.errstate(over="ignore"):
+                return (rows.astype(np.uint64) * coef).sum(axis=1, dtype=np.uint64)
+
+        store = _Store(n_p)
+        init = net.initial.reshape(1, n_p)
+        store.append(init)
+        vkeys = keys_of(init)
+        vidx = np.zeros(1, dtype=np.int32)
+        parents: list[npt.NDArray[np.int32]] = [np.array([-1], dtype=np.int32)]
+        vias: list[npt.NDArray[np.int32]] = [np.array([-1], dtype=np.int32)]
+        e_src: list[npt.NDArray[np.int32]] = []
+        e_dst: list[npt.NDArray[np.int32]] = []
+        e_tr: list[npt.NDArray[np.int32]] = []
+        keep_edges = budget.keep_edges
+        stored_edges = 0
+        n_edges = 0
+        dead: list[IntArray] = []
+        stuck: list[IntArray] = []
+        complete = True
+        reason: str | None = None
+        lo, layer_end, depth = 0, 1, 0
+        explored = 0
+        max_states = budget.max_states
+        single = [len(ix) == 1 for ix in net.need_idx]
+        tdtype = np.int32
+
+        while lo < store.n:
+            if budget.timeout is not None and time.monotonic() - t0 > budget.timeout:
+                complete, reason = False, f"timeout after {budget.timeout:g} s"
+                break
+            hi = min(lo + self.chunk, layer_end)
+            frontier = store.rows(lo, hi)
+            nf = hi - lo
+            succ_rows: list[IntArray] = []
+            succ_src: list[IntArray] = []
+            succ_tr: list[IntArray] = []
+            count = np.zeros(nf, dtype=np.int32)
+            sure = np.zeros(nf, dtype=np.int32)
+            for t in range(n_t):
+                nidx = net.need_idx[t]
+                if single[t]:
+                    mask = frontier[:, nidx[0]] >= net.need_val[t][0]
+                elif len(nidx):
+                    mask = np.all(frontier[:, nidx] >= net.need_val[t], axis=1)
+                else:
+                    mask = np.ones(nf, dtype=bool)
+                iidx = net.inh_idx[t]
+                if len(iidx):
+                    mask &= np.all(frontier[:, iidx] < net.inh_val[t], axis=1)
+                cidx = net.cap_idx[t]
+                if len(cidx):
+                    mask &= np.all(frontier[:, cidx] <= net.cap_val[t], axis=1)
+                rows = np.flatnonzero(mask)
+                if rows.size == 0:
+                    continue
+                count[rows] += 1
+                if net.sure[t]:
+                    sure[rows] += 1
+                succ_rows.append(frontier[rows] + net.delta[t])
+                succ_src.append(rows + lo)
+                succ_tr.append(np.full(rows.size, t, dtype=tdtype))
+            dead.append(np.flatnonzero(count == 0) + lo)
+            stuck.append(np.flatnonzero(sure == 0) + lo)
+            n_edges += int(count.sum())
+            if succ_rows:
+                cand = np.concatenate(succ_rows)
+                src = np.concatenate(succ_src).astype(np.int32)
+                tr = np.concatenate(succ_tr)
+                if int(cand.min()) < 0:
+                    raise AssertionError("negative marking: compiled net is inconsistent")
+                keys = keys_of(cand)
+                pos = np.searchsorted(vkeys, keys)
+                posc = np.minimum(pos, vkeys.size - 1)
+                found = vkeys[posc] == keys
+                dst = np.empty(keys.size, dtype=np.int32)
+                if found.any():
+                    fidx = vidx[posc[found]]
+                    if not np.array_equal(store.take(fidx), cand[found]):
+                        raise HashCollision("collision with a stored marking")
+                    dst[found] = fidx
+                newm = ~found
+                if newm.any():
+                    nk = keys[newm]
+                    nc = cand[newm]
+                    order = np.argsort(nk, kind="stable")
+                    sk = nk[order]
+                    first = np.ones(sk.size, dtype=bool)
+                    first[1:] = sk[1:] != sk[:-1]
+                    group = np.cumsum(first) - 1  # group id in sorted order
+                    heads = order[first]  # candidate position of each group's first member
+                    if not np.array_equal(nc[order], nc[heads[group]]):
+                        raise HashCollision("collision inside a frontier chunk")
+                    # number the groups by first appearance, for a deterministic BFS order
+                    appear = np.argsort(heads, kind="stable")
+                    rank = np.empty(appear.size, dtype=np.int64)
+                    rank[appear] = np.arange(appear.size)
+                    n_new = appear.size
+                    allowed = n_new
+                    if max_states is not None and store.n + n_new > max_states:
+                        allowed = max(0, max_states - store.n)
+                        complete = False
+                        reason = f"state budget of {max_states} markings reached"
+                    base = store.n
+                    new_dst = np.full(nk.size, -1, dtype=np.int64)
+                    inv = np.empty(nk.size, dtype=np.int64)
+                    inv[order] = group
+                    new_dst = rank[inv] + base
+                    keep_group = rank < allowed
+                    heads_kept = heads[appear[:allowed]]
+                    store.append(nc[heads_kept])
+                    parents.append(src[newm][heads_kept])
+                    vias.append(tr[newm][heads_kept].astype(np.int32))
+                    gk = sk[first][keep_group]
+                    gi = (rank[keep_group] + base).astype(np.int32)
+                    ins = np.searchsorted(vkeys, gk)
+                    vkeys = np.insert(vkeys, ins, gk)
+                    vidx = np.insert(vidx, ins, gi)
+                    dropped = new_dst >= base + allowed
+                    new_dst[dropped] = -1
+                    dst[newm] = new_dst.astype(np.int32)
+                if keep_edges:
+                    ok = dst >= 0
+                    e_src.append(src[ok])
+                    e_dst.append(dst[ok])
+                    e_tr.append(tr[ok])
+                    stored_edges += int(ok.sum())
+                    if stored_edges > budget.max_stored_edges:
+                        keep_edges = False
+                        e_src, e_dst, e_tr = [], [], []
+            explored += nf
+            lo = hi
+            if lo == layer_end:
+                layer_end = store.n
+                if lo < layer_end:
+                    depth += 1
+            if progress is not None:
+                progress(store.n, store.n - lo, depth)
+            if not complete:
+                break
+
+        markings = store.final()
+        parent = np.concatenate(parents)
+        via = np.concatenate(vias)
+        edges = None
+        if keep_edges and complete:
+            edges = (
+                np.concatenate(e_src) if e_src else np.zeros(0, np.int32),
+                np.concatenate(e_dst) if e_dst else np.zeros(0, np.int32),
+                np.concatenate(e_tr).astype(np.int32) if e_tr else np.zeros(0, np.int32),
+            )
+        if complete and explored < markings.shape[0]:
+            complete = False
+            reason = reason or "exploration stopped early"
+        return StateSpace(
+            net=net,
+            markings=markings,
+            parent=parent,
+            via=via,
+            n_edges=n_edges,
+            edges=edges,
+            dead=np.concatenate(dead) if dead else np.zeros(0, np.int64),
+            stuck=np.concatenate(stuck) if stuck else np.zeros(0, np.int64),
+            complete=complete,
+            reason=reason,
+            seconds=time.monotonic() - t0,
+            explored=explored,
+            depth=depth,
+            stats={
+                "index_bytes": int(vkeys.nbytes + vidx.nbytes),
+                "edges_dropped": int(budget.keep_edges and edges is None and complete),
+            },
+        )
+
+
+def explore(
+    net: CompiledNet,
+    budget: Budget = Budget(),
+    progress: Progress | None = None,
+    explorer: Explorer | None = None,
+) -> StateSpace:
+    """Explore with ``explorer`` (default :class:`VectorExplorer`), retrying on collisions."""
+    if explorer is not None:
+        return explorer.explore(net, budget, progress)
+    for seed in (0x5EED, 0xC0FFEE, 0xBADC0DE):
+        try:
+            return VectorExplorer(seed=seed).explore(net, budget, progress)
+        except HashCollision:
+            continue
+    raise HashCollision("three hash functions collided; this should never happen")
