@@ -352,7 +352,7 @@ def _expected_text(expected: set[str]) -> str:
             names.add(f"'{pattern.value}'")
         else:
             names.add(term.lower())
-    ordered = sorted(names, key=lambda s: (not s.startswith("'"), s))
+    ordered = sorted(names, key=lambda s: (s != "';'", not s.startswith("'"), s))
     if len(ordered) > 8:
         ordered = ordered[:8] + ["..."]
     return ", ".join(ordered)
@@ -398,27 +398,56 @@ def _end_span(source: Source) -> Span:
     return Span(source.name, line, col, line, col + 1)
 
 
+def _error_offset(source: Source, text: str, err: UnexpectedInput) -> int:
+    if isinstance(err, UnexpectedToken) and err.token.type == "$END":
+        return len(text)
+    pos = getattr(err, "pos_in_stream", None)
+    if pos is None and isinstance(err, UnexpectedToken):
+        pos = err.token.start_pos
+    return int(pos) if pos is not None else len(text)
+
+
+def _blank_statement(text: str, offset: int) -> str:
+    """Blank (with spaces, keeping newlines) the statement around ``offset``.
+
+    The statement runs from after the previous ``;``/``{``/``}`` to the next
+    ``;`` (inclusive) or up to the next ``}``.  Used for error recovery only.
+    """
+    begin = max(text.rfind(c, 0, offset) for c in ";{}") + 1
+    if offset < len(text) and text[offset] == "}":
+        end = offset + 1  # an unexpected '}': drop it
+    else:
+        semi, brace = text.find(";", offset), text.find("}", offset)
+        cands = [(semi + 1) if semi >= 0 else len(text), brace if brace >= 0 else len(text)]
+        end = min(cands)
+    end = max(end, offset + 1)
+    blanked = "".join("\n" if ch == "\n" else " " for ch in text[begin:end])
+    return text[:begin] + blanked + text[end:]
+
+
 def parse(source: Source) -> ast.Module:
-    """Parse one source; raises ``PnlError`` with all syntax errors found."""
+    """Parse one source; raises ``PnlError`` with all syntax errors found.
+
+    After a syntax error the statement that holds it is blanked out and the
+    text parsed again, so later, independent errors are reported too (up to
+    ``MAX_SYNTAX_ERRORS``); the first error is always exact.
+    """
     diags = Diagnostics({source.name: source})
-    seen_lines: set[int] = set()
-
-    def on_error(err: UnexpectedInput) -> bool:
-        line = getattr(err, "line", 0)
-        if line not in seen_lines:
-            seen_lines.add(line)
-            _syntax_error(source, err, diags)
-        if isinstance(err, UnexpectedToken) and err.token.type == "$END":
-            return False
-        return len(diags.items) < MAX_SYNTAX_ERRORS
-
+    text = source.text
     tree: Tree[Token] | None = None
-    try:
-        tree = lark_parser().parse(source.text, on_error=on_error)
-    except UnexpectedInput as err:
-        line = getattr(err, "line", 0)
-        if line not in seen_lines or not diags:
+    while True:
+        try:
+            tree = lark_parser().parse(text)
+            break
+        except UnexpectedInput as err:
             _syntax_error(source, err, diags)
+            offset = _error_offset(source, text, err)
+            if offset >= len(text) or len(diags.items) >= MAX_SYNTAX_ERRORS:
+                break
+            new_text = _blank_statement(text, offset)
+            if new_text == text:
+                break
+            text = new_text
     diags.raise_if_errors()
     assert tree is not None
     items = _ToAst(source).transform(tree)
