@@ -133,10 +133,7 @@ def abstract(model: Net, untimed: bool = False) -> Abstraction:
             limit: int | None = p.capacity
             if limit is None and not consumed:
                 ws = [
-                    w
-                    for t in model.transitions
-                    for q, w in (*t.inhibit, *t.read)
-                    if q == p.index
+                    w for t in model.transitions for q, w in (*t.inhibit, *t.read) if q == p.index
                 ]
                 limit = max(ws, default=1)
             inhibit = {p.name: limit} if limit is not None else {}

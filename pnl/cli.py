@@ -21,6 +21,7 @@ from pnl.diagnostics import PnlError
 COMMANDS = [
     "check",
     "dot",
+    "verify",
 ]
 
 EXIT_OK, EXIT_VIOLATED, EXIT_USAGE, EXIT_UNKNOWN = 0, 1, 2, 3

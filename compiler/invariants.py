@@ -1,0 +1,161 @@
+"""P- and T-semiflows (semi-positive invariants) by the Farkas / Fourier-Motzkin algorithm.
+
+A P-semiflow is ``y >= 0, y != 0`` with ``y . C = 0`` (``C`` the place x transition
+incidence matrix): ``y . m`` is the same in every reachable marking, whatever the inhibitor,
+read arcs and capacities (they only restrict firing).  A T-semiflow is ``x >= 0`` with
+``C . x = 0``: firing a sequence with Parikh vector ``x`` returns to the same marking.
+:func:`semiflows` returns the minimal-support semiflows (each scaled to gcd 1), which generate
+every semiflow by non-negative rational combinations.
+
+Structural consequence used by the verifier: a place ``p`` with ``y[p] > 0`` in some
+P-semiflow is bounded by ``floor(y . m0 / y[p])`` without any exploration.
+
+>>> semiflows([[-1, 1], [1, -1]])  # two places exchanging one token
+[{0: 1, 1: 1}]
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from math import gcd
+
+from pnl.ir import Net
+
+
+class TooManySemiflows(Exception):
+    """The elimination grew beyond its budget (the result would be incomplete)."""
+
+
+def _normal(vec: dict[int, int]) -> dict[int, int]:
+    g = 0
+    for v in vec.values():
+        g = gcd(g, v)
+    return {k: v // g for k, v in vec.items()} if g > 1 else vec
+
+
+def semiflows(
+    matrix: Sequence[Sequence[int]], max_rows: int = 4000, timeout: float = 5.0
+) -> list[dict[int, int]]:
+    """Minimal-support semi-positive ``y`` (as ``{row: coef}``) with ``y . matrix = 0``.
+
+    ``matrix`` has one row per variable (place, for P-semiflows) and one column per
+    equation.  Raises :class:`TooManySemiflows` past ``max_rows`` or ``timeout`` seconds.
+    """
+    t0 = time.monotonic()
+    n = len(matrix)
+    cols = len(matrix[0]) if n else 0
+    # each row: (equation part as dict col->val, combination part as dict var->coef, support)
+    rows: list[tuple[dict[int, int], dict[int, int], int]] = []
+    for i, r in enumerate(matrix):
+        rows.append(({j: v for j, v in enumerate(r) if v}, {i: 1}, 1 << i))
+    for j in range(cols):
+        zero = [r for r in rows if j not in r[0]]
+        pos = [r for r in rows if r[0].get(j, 0) > 0]
+        neg = [r for r in rows if r[0].get(j, 0) < 0]
+        new: list[tuple[dict[int, int], dict[int, int], int]] = []
+        for a in pos:
+            for b in neg:
+                sup = a[2] | b[2]
+                if any((r[2] & sup) == r[2] for r in zero):
+                    continue  # not minimal: contains the support of a kept row
+                fa, fb = -b[0][j], a[0][j]
+                g = gcd(fa, fb)
+                fa, fb = fa // g, fb // g
+                eq: dict[int, int] = {}
+                for k, v in a[0].items():
+                    eq[k] = eq.get(k, 0) + fa * v
+                for k, v in b[0].items():
+                    eq[k] = eq.get(k, 0) + fb * v
+                eq = {k: v for k, v in eq.items() if v}
+                comb: dict[int, int] = {}
+                for k, v in a[1].items():
+                    comb[k] = comb.get(k, 0) + fa * v
+                for k, v in b[1].items():
+                    comb[k] = comb.get(k, 0) + fb * v
+                g2 = 0
+                for v in (*eq.values(), *comb.values()):
+                    g2 = gcd(g2, v)
+                if g2 > 1:
+                    eq = {k: v // g2 for k, v in eq.items()}
+                    comb = {k: v // g2 for k, v in comb.items()}
+                new.append((eq, comb, sup))
+                if len(new) % 256 == 0:
+                    if time.monotonic() - t0 > timeout:
+                        raise TooManySemiflows(f"timeout after {timeout:g} s")
+                    if len(new) > 4 * max_rows:
+                        raise TooManySemiflows(f"more than {max_rows} candidate rows")
+            if time.monotonic() - t0 > timeout:
+                raise TooManySemiflows(f"timeout after {timeout:g} s")
+        # minimality among the new rows themselves
+        new.sort(key=lambda r: bin(r[2]).count("1"))
+        kept: list[tuple[dict[int, int], dict[int, int], int]] = []
+        for n_r, r in enumerate(new):
+            if n_r % 256 == 0 and time.monotonic() - t0 > timeout:
+                raise TooManySemiflows(f"timeout after {timeout:g} s")
+            if any((k[2] & r[2]) == k[2] for k in kept):
+                continue
+            kept.append(r)
+        rows = zero + kept
+        if len(rows) > max_rows:
+            raise TooManySemiflows(f"more than {max_rows} candidate rows")
+    out = [_normal(r[1]) for r in rows]
+    out.sort(key=lambda d: sorted(d.items()))
+    return out
+
+
+@dataclass(frozen=True)
+class Invariants:
+    """P- and T-semiflows of a net, or the reason they could not be computed."""
+
+    p: list[dict[int, int]] | None
+    t: list[dict[int, int]] | None
+    p_reason: str | None = None
+    t_reason: str | None = None
+
+    def structural_bounds(self, net: Net) -> dict[int, int]:
+        """``{place: bound}`` for every place covered by a P-semiflow."""
+        m0 = net.initial_marking()
+        out: dict[int, int] = {}
+        for y in self.p or []:
+            total = sum(c * m0[p] for p, c in y.items())
+            for p, c in y.items():
+                b = total // c
+                if p not in out or b < out[p]:
+                    out[p] = b
+        return out
+
+
+def incidence(net: Net) -> list[list[int]]:
+    """The place x transition incidence matrix ``post - pre``."""
+    c = [[0] * len(net.transitions) for _ in net.places]
+    for t in net.transitions:
+        for p, w in t.pre:
+            c[p][t.index] -= w
+        for p, w in t.post:
+            c[p][t.index] += w
+    return c
+
+
+def invariants(net: Net, timeout: float = 5.0) -> Invariants:
+    """Compute both kinds of semiflows, each within ``timeout`` seconds."""
+    c = incidence(net)
+    p: list[dict[int, int]] | None
+    t: list[dict[int, int]] | None
+    p_reason = t_reason = None
+    try:
+        p = semiflows(c, timeout=timeout)
+    except TooManySemiflows as e:
+        p, p_reason = None, str(e)
+    ct = [[c[i][j] for i in range(len(c))] for j in range(len(net.transitions))]
+    try:
+        t = semiflows(ct, timeout=timeout) if net.places else [{j: 1} for j in range(len(ct))]
+    except TooManySemiflows as e:
+        t, t_reason = None, str(e)
+    return Invariants(p, t, p_reason, t_reason)
+
+
+def semiflow_text(y: dict[int, int], names: Sequence[str]) -> str:
+    """``2*A + B``."""
+    return " + ".join(f"{c}*{names[i]}" if c != 1 else names[i] for i, c in sorted(y.items()))

@@ -1,0 +1,512 @@
+"""``pnlc verify``: every analysis of a net, with honest verdicts.
+
+:func:`verify` takes a model :class:`~pnl.ir.Net` and returns a :class:`Report`: the state
+space of its untimed abstraction (:mod:`pnl.compiler.abstraction`), boundedness (exact
+bounds, or an unboundedness proof from :mod:`pnl.compiler.coverability`), deadlocks (with
+the shortest firing sequence), liveness and home markings (:mod:`pnl.compiler.liveness`),
+P/T-semiflows (:mod:`pnl.compiler.invariants`) and every property declared in the model.
+
+Each :class:`Verdict` is ``holds``, ``violated`` (with a witness: abstract step names that
+:func:`replay` checks) or ``unknown`` (with the reason).  When the abstraction is not exact
+(timing, priorities, guards, host places) a counterexample of the abstraction may not be a run
+of the model, so it is reported as ``unknown`` carrying the abstract witness; ``holds`` is
+always sound.  ``docs/verify.md`` states the semantics.
+
+>>> from pnl.build import NetBuilder
+>>> b = NetBuilder("n"); _ = b.place("A", 1); _ = b.place("B")
+>>> _ = b.transition("T", pre={"A": 1}, post={"B": 1})
+>>> r = verify(b.build())
+>>> r.states, r.deadlock_free.status, r.deadlock_free.witness
+(2, 'violated', ['T'])
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from pnl.compiler.abstraction import Abstraction, StepKind, abstract
+from pnl.compiler.coverability import Coverability, coverability
+from pnl.compiler.invariants import Invariants, invariants, semiflow_text
+from pnl.compiler.liveness import Liveness, analyse
+from pnl.compiler.predicates import holds_on, places_of
+from pnl.compiler.statespace import Budget, Progress, StateSpace, compile_net, explore
+from pnl.firing import fire, is_enabled
+from pnl.ir import Marking, Net, PropertyKind, predicate_text
+
+HOLDS, VIOLATED, UNKNOWN = "holds", "violated", "unknown"
+
+
+@dataclass
+class Verdict:
+    status: str
+    witness: list[str] | None = None
+    reason: str | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_json(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"status": self.status, "witness": self.witness}
+        if self.reason is not None:
+            out["reason"] = self.reason
+        out.update(self.extra)
+        return out
+
+
+@dataclass(frozen=True)
+class Options:
+    max_states: int = 3_000_000
+    timeout: float | None = None  # seconds for the whole verification
+    untimed: bool = False  # judge the plain untimed semantics (timed transitions atomic)
+    liveness: bool = True
+    max_stored_edges: int = 20_000_000
+    invariant_timeout: float = 2.0
+    coverability_nodes: int = 100_000
+
+
+@dataclass
+class Report:
+    model: Net
+    abstraction: Abstraction
+    space: StateSpace
+    invariants: Invariants
+    coverability: Coverability | None
+    liveness: Liveness | None
+    bounded: Verdict
+    deadlock_free: Verdict
+    live: Verdict
+    quasi_live: Verdict
+    reversible: Verdict
+    properties: list[tuple[str, str, Verdict]]  # (name, origin, verdict)
+    bounds: dict[str, int | None]
+    upper_bounds: dict[str, int | None]
+    seconds: float
+
+    @property
+    def states(self) -> int | None:
+        return self.space.n_states if self.space.complete else None
+
+    @property
+    def edges(self) -> int | None:
+        return self.space.n_edges if self.space.complete else None
+
+    def checked(self) -> list[Verdict]:
+        """The verdicts that decide the exit code: bounded, deadlock freedom, properties."""
+        return [self.bounded, self.deadlock_free, *(v for _, _, v in self.properties)]
+
+    def exit_code(self) -> int:
+        statuses = [v.status for v in self.checked()]
+        if VIOLATED in statuses:
+            return 1
+        if UNKNOWN in statuses:
+            return 3
+        return 0
+
+    def graph(self) -> Any:
+        """The reachability graph as a networkx ``MultiDiGraph`` (see StateSpace)."""
+        return self.space.to_networkx()
+
+    def to_json(self) -> dict[str, Any]:
+        a = self.abstraction
+        names = a.net.place_names
+        inv = self.invariants
+        sb = inv.structural_bounds(a.net)
+        tnames = [t.name for t in a.net.transitions]
+        return {
+            "model": self.model.name,
+            "states": self.states,
+            "edges": self.edges,
+            "complete": self.space.complete,
+            "reason": self.space.reason,
+            "states_explored": self.space.n_states,
+            "semantics": {
+                "exact": a.exact,
+                "untimed_abstraction": list(a.inexact_reasons),
+                "abstract_places": [p.name for p in a.net.places[a.n_model_places :]],
+            },
+            "bounded": {
+                **self.bounded.to_json(),
+                "bounds": self.bounds,
+                "upper_bounds": self.upper_bounds,
+            },
+            "deadlock_free": self.deadlock_free.to_json(),
+            "live": self.live.to_json(),
+            "quasi_live": self.quasi_live.to_json(),
+            "reversible": self.reversible.to_json(),
+            "invariants": {
+                "p": None if inv.p is None else [semiflow_text(y, names) for y in inv.p],
+                "t": None if inv.t is None else [semiflow_text(x, tnames) for x in inv.t],
+                "p_reason": inv.p_reason,
+                "t_reason": inv.t_reason,
+                "structural_bounds": {names[p]: b for p, b in sorted(sb.items())},
+            },
+            "properties": [{"name": n, "origin": o, **v.to_json()} for n, o, v in self.properties],
+            "seconds": round(self.seconds, 3),
+            "bytes_per_state": round(self.space.bytes_per_state(), 1),
+        }
+
+
+def _steps(a: Abstraction, ts: Sequence[int]) -> list[str]:
+    return [a.net.transitions[t].name for t in ts]
+
+
+def _step_info(a: Abstraction, ts: Sequence[int]) -> list[dict[str, str]]:
+    out = []
+    for t in ts:
+        tr = a.net.transitions[t]
+        info = {"step": tr.name}
+        if tr.origin.line > 0:
+            info["origin"] = str(tr.origin)
+        out.append(info)
+    return out
+
+
+def _counterexample(a: Abstraction, ts: Sequence[int], what: str, **extra: Any) -> Verdict:
+    """``violated`` on an exact abstraction, else ``unknown`` with the abstract witness."""
+    steps = _steps(a, ts)
+    extra = {"witness_steps": _step_info(a, ts), **extra}
+    if a.exact:
+        return Verdict(VIOLATED, steps, None, extra)
+    return Verdict(
+        UNKNOWN,
+        steps,
+        f"{what} in the untimed abstraction, but the model's "
+        + "; ".join(a.inexact_reasons)
+        + " may exclude this run (use --untimed to judge the untimed net)",
+        extra,
+    )
+
+
+def verify(net: Net, options: Options = Options(), progress: Progress | None = None) -> Report:
+    """Run every analysis on ``net`` within ``options``' budgets."""
+    t0 = time.monotonic()
+
+    def left() -> float | None:
+        if options.timeout is None:
+            return None
+        return max(0.0, options.timeout - (time.monotonic() - t0))
+
+    a = abstract(net, untimed=options.untimed)
+    n_model = a.n_model_places
+    move = [a.is_net_move(t) for t in range(len(a.net.transitions))]
+    sure = [move[t] and t not in a.guarded for t in range(len(move))]
+    cn = compile_net(a.net, a.uncapped, move, sure)
+
+    inv_t = options.invariant_timeout
+    if options.timeout is not None:
+        inv_t = min(inv_t, options.timeout * 0.1)
+    inv = invariants(a.net, timeout=inv_t)
+    structural = inv.structural_bounds(a.net)
+    places_to_bound = [p for p in range(len(a.net.places)) if p not in a.host_places]
+    cov: Coverability | None = None
+    if any(p not in structural for p in places_to_bound):
+        cov_t = 10.0 if options.timeout is None else options.timeout * 0.2
+        cov = coverability(
+            a.net,
+            a.uncapped,
+            max_nodes=min(options.coverability_nodes, options.max_states),
+            timeout=cov_t,
+        )
+    max_states = options.max_states
+    if cov is not None and cov.unbounded:
+        max_states = min(max_states, 200_000)
+    budget = Budget(
+        max_states=max_states,
+        timeout=left(),
+        keep_edges=options.liveness,
+        max_stored_edges=options.max_stored_edges,
+    )
+    ss = explore(cn, budget, progress)
+    names = a.net.place_names
+    model_names = names[:n_model]
+
+    # ---------------------------------------------------------------- bounds
+    bounds: dict[str, int | None] = {n: None for n in model_names}
+    upper: dict[str, int | None] = {n: None for n in model_names}
+    colmax = ss.markings.max(axis=0) if ss.n_states else np.zeros(len(names), dtype=np.int64)
+    for p in range(n_model):
+        if p in structural:
+            upper[model_names[p]] = structural[p]
+        if cov is not None and cov.complete and p in cov.bounds:
+            upper[model_names[p]] = cov.bounds[p]
+    host_note = ""
+    if a.host_places:
+        host_note = "; host-controlled places are not bounded by the net: " + ", ".join(
+            names[p] for p in sorted(a.host_places) if a.model.places[p].host.value == "in"
+        )
+    if ss.complete:
+        for p in range(n_model):
+            if p in a.host_places and a.model.places[p].host.value == "in":
+                continue
+            v = int(colmax[p])
+            upper[model_names[p]] = v
+            if a.exact:
+                bounds[model_names[p]] = v
+        bounded = Verdict(HOLDS, None, None)
+        if not a.exact:
+            bounded.reason = "bounds are upper bounds (state space of the abstraction)"
+    elif cov is not None and cov.unbounded:
+        pump = cov.pump
+        places = sorted(names[p] for p in cov.unbounded)
+        if pump is not None:
+            bounded = _counterexample(
+                a,
+                pump.prefix + pump.cycle,
+                "unbounded",
+                pump={
+                    "prefix": _steps(a, pump.prefix),
+                    "cycle": _steps(a, pump.cycle),
+                    "places": sorted(names[p] for p in pump.places),
+                },
+                unbounded_places=places,
+            )
+        else:
+            bounded = Verdict(UNKNOWN, None, "unbounded in the coverability graph, no witness")
+        for p in cov.unbounded:
+            if p < n_model:
+                upper[model_names[p]] = None
+        if cov.complete and a.exact:
+            for p, b in cov.bounds.items():
+                if p < n_model:
+                    bounds[model_names[p]] = b
+    elif cov is not None and cov.complete and not cov.unbounded:
+        bounded = Verdict(HOLDS, None, "proved by the Karp-Miller coverability graph")
+        if a.exact:
+            for p, b in cov.bounds.items():
+                if p < n_model:
+                    bounds[model_names[p]] = b
+    elif all(p in structural for p in places_to_bound):
+        bounded = Verdict(HOLDS, None, "every place is covered by a positive P-invariant")
+    else:
+        why = ss.reason or "exploration incomplete"
+        if cov is not None and cov.reason:
+            why += f"; {cov.reason}"
+        bounded = Verdict(UNKNOWN, None, why)
+    if host_note and bounded.status == HOLDS:
+        bounded.reason = (bounded.reason or "") + host_note
+
+    # ---------------------------------------------------------------- deadlocks
+    finals = a.model.finals
+    m_model = ss.markings[:, :n_model]
+
+    def final_mask(idx: np.ndarray) -> np.ndarray:
+        ok = np.zeros(idx.size, dtype=bool)
+        for f in finals:
+            ok |= holds_on(f.predicate, m_model[idx])
+        return ok
+
+    dead = ss.dead
+    stuck = ss.stuck
+    dead_bad = dead[~final_mask(dead)] if dead.size else dead
+    stuck_bad = stuck[~final_mask(stuck)] if stuck.size else stuck
+    n_final_dead = int(dead.size - dead_bad.size)
+    dl_extra = {"dead_markings": int(dead.size), "final_dead_markings": n_final_dead}
+    if dead_bad.size:
+        i = int(dead_bad.min())
+        deadlock = _counterexample(
+            a,
+            ss.path(i),
+            "a dead marking is reachable",
+            marking=net.marking_text(ss.marking(i)),
+            **dl_extra,
+        )
+    elif stuck_bad.size:
+        i = int(stuck_bad.min())
+        deadlock = Verdict(
+            UNKNOWN,
+            _steps(a, ss.path(i)),
+            "the net may wait forever on the host (only guarded transitions or host moves "
+            f"enabled) in {net.marking_text(ss.marking(i))}",
+            {"witness_steps": _step_info(a, ss.path(i)), **dl_extra},
+        )
+    elif ss.complete:
+        deadlock = Verdict(HOLDS, None, None, dl_extra)
+    else:
+        deadlock = Verdict(UNKNOWN, None, ss.reason or "exploration incomplete", dl_extra)
+
+    # ---------------------------------------------------------------- liveness
+    tnames = [t.name for t in a.net.transitions]
+    lv: Liveness | None = None
+    live: Verdict
+    quasi: Verdict
+    rev: Verdict
+    if not options.liveness:
+        live = quasi = rev = Verdict(UNKNOWN, None, "liveness not requested")
+    elif not ss.complete:
+        live = quasi = rev = Verdict(UNKNOWN, None, ss.reason or "exploration incomplete")
+    elif ss.edges is None:
+        live = quasi = rev = Verdict(
+            UNKNOWN,
+            None,
+            f"the reachability graph has {ss.n_edges} edges, more than the "
+            f"{options.max_stored_edges} stored (raise --max-edges)",
+        )
+    else:
+        lv = analyse(ss.n_states, len(tnames), ss.edges)
+        per = {
+            tnames[t]: {"live": lv.live[t], "quasi_live": lv.quasi_live[t]}
+            for t in range(len(tnames))
+        }
+        not_live = [t for t in range(len(tnames)) if not lv.live[t] and move[t]]
+        if not not_live:
+            live = Verdict(HOLDS, None, None, {"transitions": per})
+        else:
+            t = not_live[0]
+            live = _counterexample(
+                a,
+                ss.path(lv.non_live_witness[t]),
+                f"{tnames[t]} can never fire again after this run",
+                transition=tnames[t],
+                not_live=[tnames[x] for x in not_live],
+                transitions=per,
+            )
+            if not a.exact:
+                live.reason = (
+                    "liveness of the abstraction does not transfer to the model: "
+                    + "; ".join(a.inexact_reasons)
+                )
+        dead_t = [tnames[t] for t in range(len(tnames)) if not lv.quasi_live[t] and move[t]]
+        if not dead_t:
+            quasi = _quasi_holds(a)
+        else:
+            # never firing in the over-approximation: it never fires in the model either
+            quasi = Verdict(VIOLATED, None, None, {"dead_transitions": dead_t})
+        if lv.reversible:
+            rev = Verdict(
+                HOLDS if a.exact else UNKNOWN,
+                None,
+                None if a.exact else "abstraction only",
+                {"home_markings": lv.home_markings},
+            )
+        else:
+            rev = Verdict(
+                VIOLATED if a.exact else UNKNOWN,
+                None,
+                None if a.exact else "abstraction only",
+                {
+                    "home_markings": lv.home_markings,
+                    "components": lv.components,
+                    "bottom_components": lv.bottom_components,
+                },
+            )
+
+    # ---------------------------------------------------------------- properties
+    props: list[tuple[str, str, Verdict]] = []
+    for prop in a.model.properties:
+        origin = str(prop.origin)
+        host_read = prop.predicate is not None and bool(
+            places_of(prop.predicate)
+            & {p for p in a.host_places if a.model.places[p].host.value == "in"}
+        )
+        if prop.kind is PropertyKind.DEADLOCK_FREE:
+            props.append((prop.name, origin, deadlock))
+            continue
+        assert prop.predicate is not None
+        mask = holds_on(prop.predicate, m_model)
+        text = predicate_text(prop.predicate, model_names)
+        if host_read:
+            props.append(
+                (
+                    prop.name,
+                    origin,
+                    Verdict(UNKNOWN, None, f"{text} reads a place the host fills (host-dependent)"),
+                )
+            )
+            continue
+        if prop.kind in (PropertyKind.INVARIANT, PropertyKind.BOUND):
+            bad = np.flatnonzero(~mask)
+            if bad.size:
+                i = int(bad[0])
+                v = _counterexample(
+                    a, ss.path(i), f"{text} is false", marking=net.marking_text(ss.marking(i))
+                )
+            elif ss.complete:
+                v = Verdict(HOLDS)
+            else:
+                v = Verdict(UNKNOWN, None, ss.reason or "exploration incomplete")
+        else:  # REACHABLE
+            good = np.flatnonzero(mask)
+            if good.size:
+                i = int(good[0])
+                steps = ss.path(i)
+                if a.exact:
+                    v = Verdict(
+                        HOLDS, _steps(a, steps), None, {"witness_steps": _step_info(a, steps)}
+                    )
+                else:
+                    v = Verdict(
+                        UNKNOWN,
+                        _steps(a, steps),
+                        "reachable in the untimed abstraction only: "
+                        + "; ".join(a.inexact_reasons),
+                        {"witness_steps": _step_info(a, steps)},
+                    )
+            elif ss.complete:
+                v = Verdict(VIOLATED, None, "no reachable marking satisfies it (exhaustive)")
+            else:
+                v = Verdict(UNKNOWN, None, ss.reason or "exploration incomplete")
+        props.append((prop.name, origin, v))
+
+    return Report(
+        model=net,
+        abstraction=a,
+        space=ss,
+        invariants=inv,
+        coverability=cov,
+        liveness=lv,
+        bounded=bounded,
+        deadlock_free=deadlock,
+        live=live,
+        quasi_live=quasi,
+        reversible=rev,
+        properties=props,
+        bounds=bounds,
+        upper_bounds=upper,
+        seconds=time.monotonic() - t0,
+    )
+
+
+def _quasi_holds(a: Abstraction) -> Verdict:
+    if a.exact:
+        return Verdict(HOLDS)
+    return Verdict(UNKNOWN, None, "every transition fires in the abstraction only")
+
+
+def replay(net: Net, steps: Sequence[str], untimed: bool = False) -> list[Marking]:
+    """Check a witness: fire the abstract ``steps`` from the initial marking.
+
+    Steps are transition names (atomic firing), ``T:start`` / ``T:finish`` for timed
+    transitions, ``host:fill:P`` / ``host:drain:P`` for host moves.  Returns the markings of
+    the model's places visited; raises ``ValueError`` at the first step that is not enabled.
+    """
+    a = abstract(net, untimed=untimed)
+    caps = tuple(p.capacity for p in a.net.places)
+    m = a.net.initial_marking()
+    n = a.n_model_places
+    seen = [m[:n]]
+    index = {t.name: t.index for t in a.net.transitions}
+    for k, name in enumerate(steps):
+        if name not in index:
+            raise ValueError(f"step {k + 1}: no such step {name!r}")
+        t = a.net.transitions[index[name]]
+        if not is_enabled(t, m, None if t.index in a.uncapped else caps):
+            raise ValueError(f"step {k + 1}: {name} is not enabled in {a.net.marking_text(m)}")
+        m = fire(t, m)
+        seen.append(m[:n])
+    return seen
+
+
+__all__ = [
+    "HOLDS",
+    "UNKNOWN",
+    "VIOLATED",
+    "Options",
+    "Report",
+    "StepKind",
+    "Verdict",
+    "replay",
+    "verify",
+]
