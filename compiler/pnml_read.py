@@ -36,7 +36,7 @@ from defusedxml import DefusedXmlException
 from pnl.build import NetBuilder
 from pnl.diagnostics import Diagnostic, PnlError
 from pnl.ir import And as PAnd
-from pnl.ir import Compare, Final, Net, Predicate
+from pnl.ir import IMMEDIATE, Compare, Final, HostRole, Net, Predicate, Timing, TimingKind
 from pnl.span import Span
 
 
@@ -68,6 +68,7 @@ def _text(el: ET.Element | None) -> str | None:
 class _Raw:
     places: dict[str, tuple[str | None, int]] = field(default_factory=dict)  # id -> name, m0
     transitions: dict[str, str | None] = field(default_factory=dict)
+    extra: dict[str, dict[str, str]] = field(default_factory=dict)  # <toolspecific tool="pnl">
     arcs: list[tuple[str, str, str, int, str]] = field(default_factory=list)
     refs: dict[str, str] = field(default_factory=dict)  # reference node id -> referenced id
     finals: list[dict[str, int]] = field(default_factory=list)
@@ -130,7 +131,12 @@ class _Reader:
             eid = el.get("id")
             if tag == "page":
                 self.walk(el, raw)
-            elif tag in ("place", "transition") and eid is None:
+                continue
+            if tag in ("place", "transition") and eid is not None:
+                for ts in el:
+                    if _local(ts.tag) == "toolspecific" and ts.get("tool") == "pnl":
+                        raw.extra[eid] = dict(ts.attrib)
+            if tag in ("place", "transition") and eid is None:
                 self.err(f"a <{tag}> without an id")
             elif tag == "place":
                 assert eid is not None
@@ -176,6 +182,30 @@ class _Reader:
                 if ref is not None:
                     d[ref] = self.number(_text(pl), f"final marking of {ref!r}", 0)
             raw.finals.append(d)
+
+
+_TIMING = [
+    (re.compile(r"^delay (\d+)$"), lambda g: Timing(TimingKind.FIXED, delay=int(g[0]))),
+    (
+        re.compile(r"^delay (\d+) \+ exp\(([0-9.eE+-]+)\)$"),
+        lambda g: Timing(TimingKind.EXPONENTIAL, delay=int(g[0]), mean=float(g[1])),
+    ),
+    (
+        re.compile(r"^delay uniform\((\d+), (\d+)\)$"),
+        lambda g: Timing(TimingKind.UNIFORM, low=int(g[0]), high=int(g[1])),
+    ),
+]
+
+
+def _timing(text: str | None, reader: _Reader, tid: str) -> Timing:
+    if text is None or text == "immediate":
+        return IMMEDIATE
+    for rx, make in _TIMING:
+        m = rx.match(text)
+        if m:
+            return make(m.groups())
+    reader.err(f"transition {tid!r}: bad pnl timing {text!r}")
+    return IMMEDIATE
 
 
 def _resolve(ref: str, raw: _Raw) -> str:
@@ -258,7 +288,10 @@ def _parse(text: str | bytes, file: str) -> tuple[Net, dict[str, str]]:
     names = _unique_names(ids, all_names)
     b = NetBuilder(net_name)
     for pid, (_, m0) in raw.places.items():
-        b.place(names[pid], m0)
+        ex = raw.extra.get(pid, {})
+        cap = reader.number(ex.get("capacity"), f"place {pid!r} capacity", -1)
+        host = {"in": HostRole.INPUT, "out": HostRole.OUTPUT}.get(ex.get("host", ""))
+        b.place(names[pid], m0, None if cap < 0 else cap, host or HostRole.NONE)
     pre: dict[str, dict[str, int]] = {t: {} for t in raw.transitions}
     post: dict[str, dict[str, int]] = {t: {} for t in raw.transitions}
     inh: dict[str, dict[str, int]] = {t: {} for t in raw.transitions}
@@ -285,7 +318,15 @@ def _parse(text: str | bytes, file: str) -> tuple[Net, dict[str, str]]:
         else:
             reader.err(f"arc {aid!r} must join a place and a transition ({src0} -> {dst0})")
     for tid in raw.transitions:
-        b.transition(names[tid], pre[tid], post[tid], inh[tid], read[tid])
+        ex = raw.extra.get(tid, {})
+        timing = _timing(ex.get("timing"), reader, tid)
+        prio = ex.get("priority", "0")
+        if not re.fullmatch(r"-?\d+", prio):
+            reader.err(f"transition {tid!r}: bad pnl priority {prio!r}")
+            prio = "0"
+        b.transition(
+            names[tid], pre[tid], post[tid], inh[tid], read[tid], timing=timing, priority=int(prio)
+        )
     pix = {names[p]: i for i, p in enumerate(raw.places)}
     for k, fmk in enumerate(raw.finals):
         terms: list[Predicate] = []

@@ -351,8 +351,15 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
             for t in range(len(tnames))
         }
         not_live = [t for t in range(len(tnames)) if not lv.live[t] and move[t]]
-        if not not_live:
+        if not not_live and a.exact:
             live = Verdict(HOLDS, None, None, {"transitions": per})
+        elif not not_live:
+            live = Verdict(
+                UNKNOWN,
+                None,
+                "live in the abstraction only: " + "; ".join(a.inexact_reasons),
+                {"transitions": per},
+            )
         else:
             t = not_live[0]
             live = _counterexample(

@@ -22,6 +22,8 @@ COMMANDS = [
     "check",
     "dot",
     "verify",
+    "import_pnml",
+    "export",
 ]
 
 EXIT_OK, EXIT_VIOLATED, EXIT_USAGE, EXIT_UNKNOWN = 0, 1, 2, 3
