@@ -1,0 +1,109 @@
+"""One measured run of a robot net with the virtual robot as its host.
+
+>>> # see tests/test_robot_runs.py; a run needs a robot net from models/dual_arm/
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any
+
+from pnl.ir import Net
+from pnl.runtime.robot.checker import CheckReport
+from pnl.runtime.robot.components import Component
+from pnl.runtime.robot.geometry import GEOMETRY, Geometry
+from pnl.runtime.robot.host import DataFile, RobotError, RobotHost
+from pnl.runtime.simulator import Simulator
+
+DONE_PLACE = "ALL_DONE"
+
+
+@dataclass
+class RobotResult:
+    """The outcome of :func:`run_robot`.
+
+    ``steps`` is the paper's measure: time units until the last component of
+    the last PCB is placed.  ``completed``: every component placed on every PCB
+    and the net reached ``ALL_DONE`` before the time limit.
+    """
+
+    steps: int
+    completed: bool
+    collisions: int
+    out_of_range: int
+    placed: int
+    components: int
+    end_time: int
+    reason: str
+    firings: int
+    check: CheckReport = field(repr=False)
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def per_arm_eof(arms: Sequence[int] = (1, 2)) -> dict[int, str]:
+    return {a: f"END_OF_FILE_{a}" for a in arms}
+
+
+def run_robot(
+    net: Net,
+    components: Sequence[Component] | Mapping[int, Sequence[Component]],
+    sd: int | None = None,
+    pcbs: int = 1,
+    trace: str | Path | IO[str] | None = None,
+    limit: int | None = None,
+    cap_x_margin: bool = True,
+    geometry: Geometry = GEOMETRY,
+) -> RobotResult:
+    """Run ``net`` (a robot of ``models/dual_arm/``) on a component list.
+
+    ``components``: one list shared by both arms (one file pointer, EOF in
+    ``END_OF_FILE``), or a mapping ``{1: list, 2: list}`` of per-arm files
+    (EOF in ``END_OF_FILE_1`` / ``END_OF_FILE_2``, Robot 4).  ``limit``: the
+    time limit (default generous: 2000 + 400 per component); a run still going
+    then is reported ``completed=False``, never silently cut.
+    """
+    if isinstance(components, Mapping):
+        files = {a: DataFile(list(components[a]), f"END_OF_FILE_{a}") for a in (1, 2)}
+        total = sum(len(components[a]) for a in (1, 2))
+    else:
+        shared = DataFile(list(components), "END_OF_FILE")
+        files = {1: shared, 2: shared}
+        total = len(components)
+    for f in files.values():
+        if f.eof_place not in net.place_names:
+            raise RobotError(f"the net {net.name} has no place {f.eof_place} for this file")
+    if DONE_PLACE not in net.place_names:
+        raise RobotError(f"the net {net.name} has no place {DONE_PLACE}")
+    if limit is None:
+        limit = 2000 + 400 * total * pcbs
+    own: IO[str] | None = None
+    sink: IO[str] | None
+    if isinstance(trace, (str, Path)):
+        own = sink = open(trace, "w", encoding="utf-8")  # noqa: SIM115
+    else:
+        sink = trace
+    try:
+        host = RobotHost(files, sd, geometry, pcbs, sink, cap_x_margin)
+        sim = Simulator(net, host=host)
+        result = sim.run(until=limit)
+    finally:
+        if own is not None:
+            own.close()
+    done = sim.tokens(DONE_PLACE) >= 1
+    completed = done and host.placed == total * pcbs
+    check = host.checker.report
+    return RobotResult(
+        steps=host.last_placement_end if completed else sim.now,
+        completed=completed,
+        collisions=check.collisions,
+        out_of_range=check.out_of_range,
+        placed=host.placed,
+        components=total * pcbs,
+        end_time=sim.now,
+        reason=result.reason,
+        firings=result.total_firings,
+        check=check,
+        extra=host.summary(),
+    )
