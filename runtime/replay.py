@@ -1,0 +1,186 @@
+"""Replaying witnesses: a list of qualified transition names fired with the atomic rule.
+
+A witness (from ``pnlc verify``, or written by hand) is replayed from the
+initial marking with :func:`pnl.firing.replay` (untimed, atomic firing,
+capacities respected, guards and time ignored).  The result says whether
+every step was enabled, and if not, which step was the first that was not.
+
+:func:`load_witness` accepts
+
+* a JSON list of names ``["T1", "arm1.GO"]`` or of objects with a
+  ``"transition"`` (or ``"name"``) key;
+* a JSON object holding such a list under ``"witness"``, ``"trace"``,
+  ``"steps"``, ``"path"``, ``"transitions"`` or ``"names"``; or a
+  ``"properties"`` list/object of such objects (select one with
+  ``property=``; without it, the only one that has a witness);
+* plain text: names separated by commas, spaces or newlines (``#`` and
+  ``//`` start comments).
+
+>>> parse_witness('["A", {"transition": "B"}]')
+['A', 'B']
+>>> parse_witness("A, B\\nC  # done")
+['A', 'B', 'C']
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from pnl.firing import capacities, fire, is_enabled, replay
+from pnl.ir import Marking, Net
+from pnl.runtime.errors import SimulationError
+
+_LIST_KEYS = ("witness", "trace", "steps", "path", "transitions", "names", "firings")
+
+
+@dataclass(frozen=True, slots=True)
+class ReplayResult:
+    """``ok``: every step was enabled.  ``markings``: the markings visited (initial first).
+    ``failed_step``: 1-based number of the first step not enabled (``None`` if ok)."""
+
+    names: tuple[str, ...]
+    ok: bool
+    markings: tuple[Marking, ...]
+    failed_step: int | None
+    message: str
+
+
+def parse_witness(text: str, prop: str | None = None) -> list[str]:
+    """The transition names of a witness given as JSON or plain text."""
+    stripped = text.strip()
+    if stripped[:1] in ("[", "{"):
+        try:
+            data = json.loads(stripped)
+        except json.JSONDecodeError as err:
+            raise SimulationError(f"witness is not valid JSON: {err}") from None
+        return _names_from_json(data, prop)
+    names: list[str] = []
+    for line in text.splitlines():
+        line = re.split(r"#|//", line, maxsplit=1)[0]
+        names.extend(n for n in re.split(r"[\s,]+", line) if n)
+    return names
+
+
+def load_witness(source: str, prop: str | None = None) -> list[str]:
+    """Names from the file ``source`` if it exists, else from ``source`` itself
+    (``"T1,T2,T3"``)."""
+    path = Path(source)
+    if path.is_file():
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as err:
+            raise SimulationError(f"cannot read witness {source}: {err}") from None
+        try:
+            return parse_witness(text, prop)
+        except SimulationError as err:
+            raise SimulationError(f"{source}: {err.message}") from None
+    if source.strip().endswith((".json", ".txt")):
+        raise SimulationError(f"witness file {source} does not exist")
+    return parse_witness(source, prop)
+
+
+def _names_from_json(data: Any, prop: str | None) -> list[str]:
+    if isinstance(data, list):
+        out: list[str] = []
+        for i, item in enumerate(data):
+            name = item.get("transition", item.get("name")) if isinstance(item, dict) else item
+            if isinstance(name, str):
+                out.append(name)
+            else:
+                raise SimulationError(
+                    f"witness step {i + 1} is neither a transition name nor an object "
+                    "with a 'transition' key"
+                )
+        return out
+    if isinstance(data, dict):
+        props = data.get("properties")
+        if props is not None:
+            return _names_from_properties(props, prop)
+        for key in _LIST_KEYS:
+            value = data.get(key)
+            if isinstance(value, list):
+                return _names_from_json(value, prop)
+            if isinstance(value, dict):
+                return _names_from_json(value, prop)
+        raise SimulationError(
+            "witness object has no list of steps (expected one of the keys "
+            + ", ".join(repr(k) for k in _LIST_KEYS)
+            + " or 'properties')"
+        )
+    raise SimulationError("witness JSON must be a list of names or an object")
+
+
+def _names_from_properties(props: Any, prop: str | None) -> list[str]:
+    items: list[tuple[str, Any]] = []
+    if isinstance(props, dict):
+        items = [(str(k), v) for k, v in props.items()]
+    elif isinstance(props, list):
+        items = [
+            (str(v.get("name", i)) if isinstance(v, dict) else str(i), v)
+            for i, v in enumerate(props)
+        ]
+    else:
+        raise SimulationError("'properties' must be a list or an object")
+
+    def has_witness(v: Any) -> bool:
+        return isinstance(v, dict) and any(isinstance(v.get(k), list | dict) for k in _LIST_KEYS)
+
+    if prop is not None:
+        for name, v in items:
+            if name == prop:
+                if not has_witness(v):
+                    raise SimulationError(f"property {prop} has no witness in this file")
+                return _names_from_json(v, None)
+        raise SimulationError(
+            f"no property {prop!r} in the witness file (it has: "
+            + ", ".join(n for n, _ in items)
+            + ")"
+        )
+    with_w = [(n, v) for n, v in items if has_witness(v)]
+    if len(with_w) == 1:
+        return _names_from_json(with_w[0][1], None)
+    if not with_w:
+        raise SimulationError("no property in the witness file has a witness")
+    raise SimulationError(
+        "several properties have witnesses ("
+        + ", ".join(n for n, _ in with_w)
+        + "): choose one with --property"
+    )
+
+
+def replay_witness(net: Net, names: list[str]) -> ReplayResult:
+    """Replay ``names`` with :func:`pnl.firing.replay`.  Unknown names are a
+    :class:`SimulationError`; a non-enabled step is a failed :class:`ReplayResult`."""
+    unknown = [n for n in names if n not in {t.name for t in net.transitions}]
+    if unknown:
+        raise SimulationError(
+            f"witness names transitions that are not in net {net.name}: "
+            + ", ".join(dict.fromkeys(unknown))
+        )
+    try:
+        seen = replay(net, names)
+    except ValueError as err:
+        # the same rule, step by step, to know which step failed and where
+        caps = capacities(net)
+        m = net.initial_marking()
+        visited = [m]
+        failed = len(names)
+        for i, name in enumerate(names):
+            t = net.transition(name)
+            if not is_enabled(t, m, caps):
+                failed = i + 1
+                break
+            m = fire(t, m)
+            visited.append(m)
+        return ReplayResult(tuple(names), False, tuple(visited), failed, str(err))
+    return ReplayResult(
+        tuple(names),
+        True,
+        tuple(seen),
+        None,
+        f"all {len(names)} steps enabled; final marking {net.marking_text(seen[-1])}",
+    )

@@ -1,0 +1,582 @@
+"""The discrete-event interpreter of the Net IR (timed semantics of ``docs/runtime.md``).
+
+Tokens are consumed when a transition starts and produced when its time
+has passed; conflicts go to the highest priority, then to the declared
+order (policy ``"order"``) or to a seeded uniform choice (``"random"``).
+Enabling is incremental: after a change of ``m[p]`` or ``pending[p]`` only
+the transitions that read ``p`` (pre, read, inhibit, or a capacity-bounded
+post arc) are re-checked, so the cost of a firing does not grow with the
+size of the net.
+
+>>> from pnl.build import NetBuilder
+>>> from pnl.ir import Timing, TimingKind
+>>> b = NetBuilder("tick")
+>>> b.place("A", initial=1); b.place("B")
+0
+1
+>>> b.transition("T", pre={"A": 1}, post={"B": 1}, timing=Timing(TimingKind.FIXED, delay=5))
+0
+>>> sim = Simulator(b.build())
+>>> result = sim.run()
+>>> result.reason, sim.now, sim.marking
+('quiescent', 5, (0, 1))
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from pnl.ir import HostRole, Net, TimingKind
+from pnl.runtime.errors import HostError, ReentrancyError, SimulationError, ZenoError
+from pnl.runtime.host import Host
+from pnl.runtime.kernels import Kernels
+from pnl.runtime.prng import Prng
+from pnl.runtime.stats import Stats
+from pnl.runtime.trace import TraceSink
+
+POLICIES = ("order", "random")
+DEFAULT_MAX_FIRINGS_PER_INSTANT = 100_000
+MAX_TIME = 1 << 62  # finish times above this are an error (C uses int64_t)
+
+_IMM, _FIXED, _EXP, _UNI = 0, 1, 2, 3
+_KIND_CODE = {
+    TimingKind.IMMEDIATE: _IMM,
+    TimingKind.FIXED: _FIXED,
+    TimingKind.EXPONENTIAL: _EXP,
+    TimingKind.UNIFORM: _UNI,
+}
+
+
+@dataclass(frozen=True, slots=True)
+class RunResult:
+    """Why and where :meth:`Simulator.run` stopped.
+
+    ``reason``: ``"until"`` (time limit reached), ``"quiescent"`` (nothing
+    enabled, nothing in flight: dead, or waiting for host input) or
+    ``"max_firings"``.  ``firings`` counts the starts of this call.
+    """
+
+    reason: str
+    now: int
+    firings: int
+    total_firings: int
+
+
+class Simulator:
+    """A timed run of ``net``.  See ``docs/runtime.md`` for the exact semantics.
+
+    ``host``: the :class:`~pnl.runtime.host.Host` answering guards and actions
+    (required when the net has any); ``seed``: PRNG seed in ``0 .. 2**64-1``;
+    ``policy``: ``"order"`` or ``"random"``; ``trace``: a sink receiving one
+    record per event (:class:`~pnl.runtime.trace.MemoryTrace`,
+    :class:`~pnl.runtime.trace.JsonlTrace`), or ``None``.
+    """
+
+    def __init__(
+        self,
+        net: Net,
+        host: Host | None = None,
+        seed: int = 0,
+        policy: str = "order",
+        max_firings_per_instant: int = DEFAULT_MAX_FIRINGS_PER_INSTANT,
+        trace: TraceSink | None = None,
+    ) -> None:
+        if policy not in POLICIES:
+            raise SimulationError(f"unknown policy {policy!r}: expected one of {POLICIES}")
+        if max_firings_per_instant < 1:
+            raise SimulationError(
+                f"max_firings_per_instant must be >= 1, not {max_firings_per_instant}"
+            )
+        self.net = net
+        self.host = host
+        self.seed = seed
+        self.policy = policy
+        self.max_firings_per_instant = max_firings_per_instant
+        self.rng = Prng(seed)
+        self._trace = trace
+        _check_timings(net)
+        if host is None:
+            for t in net.transitions:
+                call = t.guard if t.guard is not None else t.action
+                if call is not None:
+                    kind = "guard" if t.guard is not None else "action"
+                    raise HostError(
+                        f"transition {t.name} has the host {kind} {call}: "
+                        "this model needs a host program",
+                        t.origin,
+                    )
+
+        n_p, n_t = len(net.places), len(net.transitions)
+        self._names = [p.name for p in net.places]
+        self._tnames = [t.name for t in net.transitions]
+        self._host_role = [p.host for p in net.places]
+        order = sorted(range(n_t), key=lambda i: (-net.transitions[i].priority, i))
+        rank = [0] * n_t
+        for r, i in enumerate(order):
+            rank[i] = r
+        self._rank = rank
+        self._by_rank = order
+        self._prio = [t.priority for t in net.transitions]
+        self._guarded = any(t.guard is not None for t in net.transitions)
+        self._fast = policy == "order" and not self._guarded
+        self._k = Kernels(net, "heap" if self._fast else "set", rank)
+        self._m = self._k.m
+        readers: list[set[int]] = [set() for _ in range(n_p)]
+        for t in net.transitions:
+            for p, _ in (*t.pre, *t.read, *t.inhibit):
+                readers[p].add(t.index)
+            for p, _ in t.post:
+                if net.places[p].capacity is not None:
+                    readers[p].add(t.index)
+        self._readers = [tuple(sorted(r)) for r in readers]
+        self._kind = [_KIND_CODE[t.timing.kind] for t in net.transitions]
+        self._has_action = [t.action is not None for t in net.transitions]
+        self._single = [
+            t.action is None
+            and (
+                t.timing.kind is TimingKind.IMMEDIATE
+                or (t.timing.kind is TimingKind.FIXED and t.timing.delay == 0)
+            )
+            for t in net.transitions
+        ]
+        self._consumed_rec = [self._arc_record(t.pre) for t in net.transitions]
+        self._produced_rec = [self._arc_record(t.post) for t in net.transitions]
+
+        self.now = 0
+        self.firings = 0  # total starts since construction (= the next seq)
+        self._fired = [0] * n_t
+        self._completed = [0] * n_t
+        self._start_sum = [0] * n_t  # sum of start times, for the time averages
+        self._done_sum = [0] * n_t  # sum of completion times
+        self._host_sum = [0] * n_p  # sum of time * delta of host edits
+        # in-flight firings: a calendar of finish time -> [(seq, t), ...] in start order,
+        # and a heap of the distinct finish times; (finish, seq) order is bucket order
+        self._cal: dict[int, list[tuple[int, int]]] = {}
+        self._times: list[int] = []
+        self._wakes: list[int] = []
+        self._fresh = True  # the instant at `now` still has to be processed
+        self._instant_starts = 0
+        self._busy = False
+        self._in_guard = False
+        self._host_changed = False
+        if trace is not None:
+            trace.write({"event": "begin", "net": net.name, "seed": seed, "policy": policy})
+        if host is not None:
+            host.attach(self)
+
+    # ------------------------------------------------------------------ queries
+
+    @property
+    def marking(self) -> tuple[int, ...]:
+        return tuple(self._m)
+
+    @property
+    def pending(self) -> tuple[int, ...]:
+        """``pending[p]``: tokens promised to ``p`` by the firings in flight."""
+        out = [0] * len(self._m)
+        post = self.net.transitions
+        for bucket in self._cal.values():
+            for _, t in bucket:
+                for p, w in post[t].post:
+                    out[p] += w
+        return tuple(out)
+
+    def tokens(self, place: str | int) -> int:
+        return self._m[self._place(place)]
+
+    def in_flight(self) -> list[tuple[int, int, str]]:
+        """The in-flight firings as ``(finish, seq, transition name)``, earliest first."""
+        return [(f, s, self._tnames[t]) for f in sorted(self._cal) for s, t in self._cal[f]]
+
+    def enabled(self) -> list[str]:
+        """Names of the transitions enabled now (guards not asked), in declared order."""
+        en = self._k.en
+        return [self._tnames[t] for t in range(len(en)) if en[t]]
+
+    def stats(self) -> Stats:
+        """Firings per transition, time-averaged tokens per place, throughput."""
+        now = self.now
+        m = self._m
+        if now > 0:
+            # integral of m[p] over [0, now] = m[p] * now - sum(time * delta) over its changes
+            acc = list(self._host_sum)
+            for t in self.net.transitions:
+                for p, w in t.pre:
+                    acc[p] -= w * self._start_sum[t.index]
+                for p, w in t.post:
+                    acc[p] += w * self._done_sum[t.index]
+            mean = tuple((m[p] * now - acc[p]) / now for p in range(len(m)))
+        else:
+            mean = tuple(float(v) for v in m)
+        return Stats(
+            net=self.net.name,
+            elapsed=now,
+            transitions=tuple(self._tnames),
+            places=tuple(self._names),
+            firings=tuple(self._fired),
+            completions=tuple(self._completed),
+            mean_tokens=mean,
+            final_marking=tuple(m),
+        )
+
+    # ------------------------------------------------------------- host access
+
+    def inject(self, place: str | int, n: int = 1) -> None:
+        """Put ``n >= 1`` tokens into the ``host in`` place ``place``."""
+        p = self._place(place)
+        if self._host_role[p] is not HostRole.INPUT:
+            raise HostError(
+                f"cannot inject into {self._names[p]}: only 'host in' places take host tokens",
+                self.net.places[p].origin,
+            )
+        if n < 1:
+            raise HostError(f"inject into {self._names[p]}: n must be >= 1, not {n}")
+        self._host_edit(p, n, "inject")
+
+    def take(self, place: str | int, n: int | None = None) -> int:
+        """Remove up to ``n`` tokens (all when ``None``) from the ``host out`` place
+        ``place``; returns how many were taken."""
+        p = self._place(place)
+        if self._host_role[p] is not HostRole.OUTPUT:
+            raise HostError(
+                f"cannot take from {self._names[p]}: only 'host out' places are drained "
+                "by the host",
+                self.net.places[p].origin,
+            )
+        if n is not None and n < 0:
+            raise HostError(f"take from {self._names[p]}: n must be >= 0, not {n}")
+        k = self._m[p] if n is None else min(n, self._m[p])
+        if k:
+            self._host_edit(p, -k, "take")
+        return k
+
+    def wake_at(self, time: int) -> None:
+        """Ask for an instant at ``time`` (> now) even if nothing finishes then."""
+        if time <= self.now:
+            raise HostError(f"wake_at({time}): the time must be later than now ({self.now})")
+        if time > MAX_TIME:
+            raise SimulationError(f"wake_at({time}): time overflow (limit 2**62)")
+        heapq.heappush(self._wakes, time)
+
+    def _host_edit(self, p: int, delta: int, event: str) -> None:
+        if self._in_guard:
+            raise HostError(
+                f"{event} of {self._names[p]} inside a guard: guards must not change the marking"
+            )
+        self._m[p] += delta
+        self._host_sum[p] += self.now * delta
+        check = self._k.check
+        for u in self._readers[p]:
+            check[u]()
+        self._host_changed = True
+        if not self._busy:
+            self._fresh = True  # the current instant must look at the new tokens
+        if self._trace is not None:
+            self._trace.write(
+                {"time": self.now, "event": event, "place": self._names[p], "tokens": abs(delta)}
+            )
+
+    # ---------------------------------------------------------------- running
+
+    def run(self, until: int | None = None, max_firings: int | None = None) -> RunResult:
+        """Run until the time limit, quiescence, or ``max_firings`` starts in this call."""
+        if self._busy:
+            raise ReentrancyError("a host hook called run() or step() of its own simulator")
+        if until is not None and until < 0:
+            raise SimulationError(f"until must be >= 0, not {until}")
+        if max_firings is not None and max_firings < 0:
+            raise SimulationError(f"max_firings must be >= 0, not {max_firings}")
+        first = self.firings
+        self._instant_starts = 0
+        stop_at = None if max_firings is None else first + max_firings
+        self._busy = True
+        try:
+            reason = self._loop(until, stop_at, one_instant=False)
+        finally:
+            self._busy = False
+        if self._trace is not None:
+            self._trace.write(
+                {"time": self.now, "event": "stop", "reason": reason, "firings": self.firings}
+            )
+        return RunResult(reason, self.now, self.firings - first, self.firings)
+
+    def step(self) -> bool:
+        """Process one instant (the current one if not yet done, else the next one);
+        ``False`` when the run is quiescent."""
+        if self._busy:
+            raise ReentrancyError("a host hook called run() or step() of its own simulator")
+        self._instant_starts = 0
+        self._busy = True
+        try:
+            return self._loop(None, None, one_instant=True) != "quiescent"
+        finally:
+            self._busy = False
+
+    def _next_time(self) -> int | None:
+        wakes = self._wakes
+        while wakes and wakes[0] <= self.now:
+            heapq.heappop(wakes)
+        t1 = self._times[0] if self._times else None
+        t2 = wakes[0] if wakes else None
+        if t1 is None:
+            return t2
+        if t2 is None or t1 <= t2:
+            return t1
+        return t2
+
+    def _loop(self, until: int | None, stop_at: int | None, one_instant: bool) -> str:
+        """The instants of ``docs/runtime.md`` section 2, everything hot in locals."""
+        firings = self.firings
+        if stop_at is not None and firings >= stop_at:
+            return "max_firings"
+        stop = stop_at if stop_at is not None else -1
+        k = self._k
+        heap, en, inheap, by_rank = k.heap, k.en, k.inheap, self._by_rank
+        consume, produce, finish, fire, promise = (
+            k.consume,
+            k.produce,
+            k.finish,
+            k.fire,
+            k.promise,
+        )
+        single, kind, has_action = self._single, self._kind, self._has_action
+        fired, completed, ssum, dsum = self._fired, self._completed, self._start_sum, self._done_sum
+        transitions = self.net.transitions
+        cal, times = self._cal, self._times
+        heappop, heappush = heapq.heappop, heapq.heappush
+        trace, host, fast, rng = self._trace, self.host, self._fast, self.rng
+        cap = self.max_firings_per_instant
+        tnames = self._tnames
+        now = self.now
+        starts = self._instant_starts
+        try:
+            while True:
+                if self._fresh:
+                    if until is not None and now > until:
+                        return "until"
+                    # 1. completions, in (finish, seq) order
+                    while times and times[0] <= now:
+                        for seq, t in cal.pop(heappop(times)):
+                            finish[t]()
+                            completed[t] += 1
+                            dsum[t] += now
+                            if trace is not None:
+                                trace.write(
+                                    {
+                                        "time": now,
+                                        "event": "end",
+                                        "seq": seq,
+                                        "transition": tnames[t],
+                                        "produced": self._produced_rec[t],
+                                    }
+                                )
+                    while True:
+                        # 2. the selection loop
+                        while True:
+                            if fast:
+                                t = -1
+                                while heap:
+                                    t = by_rank[heap[0]]
+                                    if en[t]:
+                                        break
+                                    heappop(heap)
+                                    inheap[t] = False
+                                    t = -1
+                            else:
+                                self.firings = firings
+                                t = self._select_general()
+                            if t < 0:
+                                break
+                            starts += 1
+                            if starts > cap:
+                                raise ZenoError(
+                                    f"more than {cap} firings at time {now} (last chosen: "
+                                    f"{tnames[t]}): a loop of zero-time firings (zeno); raise "
+                                    "max_firings_per_instant if this is intended",
+                                    transitions[t].origin,
+                                )
+                            seq = firings
+                            firings += 1
+                            fired[t] += 1
+                            ssum[t] += now
+                            if single[t]:
+                                fire[t]()
+                                d = 0
+                            else:
+                                consume[t]()
+                                tr = transitions[t]
+                                if has_action[t]:
+                                    assert host is not None and tr.action is not None
+                                    self.firings = firings
+                                    host.action(tr.action, tr)
+                                kd = kind[t]
+                                if kd == _IMM:
+                                    d = 0
+                                elif kd == _FIXED:
+                                    d = tr.timing.delay
+                                elif kd == _EXP:
+                                    d = tr.timing.delay + rng.exponential_ticks(tr.timing.mean)
+                                else:
+                                    d = rng.uniform_int(tr.timing.low, tr.timing.high)
+                                if d == 0:
+                                    produce[t]()
+                            if d == 0:
+                                completed[t] += 1
+                                dsum[t] += now
+                                if trace is not None:
+                                    trace.write(
+                                        {
+                                            "time": now,
+                                            "event": "fire",
+                                            "seq": seq,
+                                            "transition": tnames[t],
+                                            "consumed": self._consumed_rec[t],
+                                            "produced": self._produced_rec[t],
+                                        }
+                                    )
+                            else:
+                                fin = now + d
+                                if fin > MAX_TIME:
+                                    raise SimulationError(
+                                        f"transition {tnames[t]}: finish time {fin} overflows "
+                                        "the clock (limit 2**62)",
+                                        transitions[t].origin,
+                                    )
+                                q = promise[t]
+                                if q is not None:
+                                    q()
+                                bucket = cal.get(fin)
+                                if bucket is None:
+                                    cal[fin] = [(seq, t)]
+                                    heappush(times, fin)
+                                else:
+                                    bucket.append((seq, t))
+                                if trace is not None:
+                                    trace.write(
+                                        {
+                                            "time": now,
+                                            "event": "start",
+                                            "seq": seq,
+                                            "transition": tnames[t],
+                                            "finish": fin,
+                                            "consumed": self._consumed_rec[t],
+                                        }
+                                    )
+                            if firings == stop:
+                                return "max_firings"
+                        # 3. the host, after the selection loop has quiesced
+                        if host is None:
+                            break
+                        self.firings = firings
+                        self._host_changed = False
+                        host.on_instant(now)
+                        if not self._host_changed:
+                            break
+                        starts += 1
+                        if starts > cap:
+                            raise ZenoError(
+                                f"more than {cap} firings and host rounds at time {now}: "
+                                "the host keeps changing the marking"
+                            )
+                    self._fresh = False
+                    if one_instant:
+                        return "step"
+                # 4. advance the clock
+                if times and not self._wakes:
+                    nxt = times[0]
+                else:
+                    nxt_or_none = self._next_time()
+                    if nxt_or_none is None:
+                        return "quiescent"
+                    nxt = nxt_or_none
+                if until is not None and nxt > until:
+                    if until > now:
+                        now = until
+                        self.now = now
+                        starts = 0
+                    return "until"
+                now = nxt
+                self.now = now
+                starts = 0
+                self._fresh = True
+        finally:
+            self.firings = firings
+            self._instant_starts = starts
+            self.now = now
+
+    def _select_general(self) -> int:
+        """Selection with guards and/or policy ``random`` (section 2, step 2.2)."""
+        enset = self._k.enset
+        if not enset:
+            return -1
+        ordered = sorted(enset, key=self._rank.__getitem__)
+        host = self.host
+        transitions = self.net.transitions
+        prio = self._prio
+        order = self.policy == "order"
+        tied: list[int] = []
+        top = 0
+        for t in ordered:
+            if tied and prio[t] != top:
+                break
+            tr = transitions[t]
+            if tr.guard is not None:
+                assert host is not None
+                self._in_guard = True
+                try:
+                    ok = host.guard(tr.guard, tr)
+                finally:
+                    self._in_guard = False
+                if not ok:
+                    continue
+            if order:
+                return t
+            if not tied:
+                top = prio[t]
+            tied.append(t)
+        if not tied:
+            return -1
+        if len(tied) == 1:
+            return tied[0]
+        return tied[self.rng.below(len(tied))]
+
+    # ---------------------------------------------------------------- helpers
+
+    def _place(self, place: str | int) -> int:
+        if not isinstance(place, str):
+            if isinstance(place, bool) or not 0 <= place < len(self._m):
+                raise HostError(f"no place with index {place}")
+            return place
+        try:
+            return self.net.place_index(place)
+        except KeyError:
+            raise HostError(f"no place named {place!r} in net {self.net.name}") from None
+
+    def _arc_record(self, arcs: Sequence[tuple[int, int]]) -> dict[str, int]:
+        return {self._names[p]: w for p, w in arcs}
+
+
+def _check_timings(net: Net) -> None:
+    for t in net.transitions:
+        tm = t.timing
+        bad = None
+        if tm.delay < 0:
+            bad = f"negative delay {tm.delay}"
+        elif tm.kind is TimingKind.EXPONENTIAL and not (math.isfinite(tm.mean) and tm.mean >= 0):
+            bad = f"exponential mean {tm.mean!r} must be finite and >= 0"
+        elif tm.kind is TimingKind.UNIFORM and not 0 <= tm.low <= tm.high:
+            bad = f"uniform({tm.low}, {tm.high}) needs 0 <= low <= high"
+        if bad is not None:
+            raise SimulationError(f"transition {t.name}: {bad}", t.origin)
+
+
+__all__ = [
+    "DEFAULT_MAX_FIRINGS_PER_INSTANT",
+    "MAX_TIME",
+    "POLICIES",
+    "RunResult",
+    "Simulator",
+]

@@ -1,0 +1,226 @@
+"""Property tests: the fast interpreter against a direct transcription of docs/runtime.md.
+
+The reference below is written from the specification with the firing rule
+of :mod:`pnl.firing` (full scan of every transition at every choice, no
+incremental enabling, no calendar).  Random nets must give identical traces.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from pnl.build import NetBuilder
+from pnl.firing import capacities, finish, is_enabled, start
+from pnl.ir import IMMEDIATE, Net, Timing, TimingKind
+from pnl.runtime import MemoryTrace, Prng, Simulator, ZenoError
+
+
+class RefZeno(Exception):
+    pass
+
+
+def reference(net: Net, seed: int, policy: str, until: int, cap: int) -> list[tuple[Any, ...]]:
+    rng = Prng(seed)
+    caps = capacities(net)
+    m = net.initial_marking()
+    pending = [0] * len(net.places)
+    flight: list[tuple[int, int, int]] = []
+    now, seq = 0, 0
+    out: list[tuple[Any, ...]] = []
+    while True:
+        flight.sort()
+        while flight and flight[0][0] <= now:
+            _, s, ti = flight.pop(0)
+            t = net.transitions[ti]
+            m = finish(t, m)
+            for p, w in t.post:
+                pending[p] -= w
+            out.append(("end", now, s, t.name))
+        starts = 0
+        while True:
+            cands = [t for t in net.transitions if is_enabled(t, m, caps, pending)]
+            if not cands:
+                break
+            top = max(t.priority for t in cands)
+            tied = [t for t in cands if t.priority == top]
+            if policy == "order" or len(tied) == 1:
+                t = tied[0]
+            else:
+                t = tied[rng.below(len(tied))]
+            starts += 1
+            if starts > cap:
+                raise RefZeno
+            m = start(t, m)
+            s, seq = seq, seq + 1
+            tm = t.timing
+            if tm.kind is TimingKind.IMMEDIATE:
+                d = 0
+            elif tm.kind is TimingKind.FIXED:
+                d = tm.delay
+            elif tm.kind is TimingKind.EXPONENTIAL:
+                d = tm.delay + rng.exponential_ticks(tm.mean)
+            else:
+                d = rng.uniform_int(tm.low, tm.high)
+            if d == 0:
+                m = finish(t, m)
+                out.append(("fire", now, s, t.name))
+            else:
+                for p, w in t.post:
+                    pending[p] += w
+                flight.append((now + d, s, t.index))
+                out.append(("start", now, s, t.name, now + d))
+        if not flight:
+            return out
+        nxt = min(f for f, _, _ in flight)
+        if nxt > until:
+            return out
+        now = nxt
+
+
+TIMINGS = st.one_of(
+    st.just(IMMEDIATE),
+    st.builds(lambda k: Timing(TimingKind.FIXED, delay=k), st.integers(0, 4)),
+    st.builds(
+        lambda k, mean: Timing(TimingKind.EXPONENTIAL, delay=k, mean=mean),
+        st.integers(0, 3),
+        st.sampled_from([0.0, 0.5, 1.5, 4.0]),
+    ),
+    st.builds(
+        lambda lo, span: Timing(TimingKind.UNIFORM, low=lo, high=lo + span),
+        st.integers(0, 3),
+        st.integers(0, 3),
+    ),
+)
+
+
+@st.composite
+def nets(draw: st.DrawFn, conservative: bool = False) -> Net:
+    n_p = draw(st.integers(1, 5))
+    n_t = draw(st.integers(1, 6))
+    b = NetBuilder("random")
+    names = [f"P{i}" for i in range(n_p)]
+    for name in names:
+        cap = None if conservative else draw(st.one_of(st.none(), st.integers(1, 4)))
+        initial = draw(st.integers(0, 3))
+        if cap is not None:
+            initial = min(initial, cap)
+        b.place(name, initial=initial, capacity=cap)
+    arcs = st.dictionaries(st.sampled_from(names), st.integers(1, 2), max_size=3)
+    for i in range(n_t):
+        if conservative:
+            k = draw(st.integers(1, 2))
+            pre_list = draw(st.lists(st.sampled_from(names), min_size=k, max_size=k))
+            post_list = draw(st.lists(st.sampled_from(names), min_size=k, max_size=k))
+            pre: dict[str, int] = {}
+            post: dict[str, int] = {}
+            for p in pre_list:
+                pre[p] = pre.get(p, 0) + 1
+            for p in post_list:
+                post[p] = post.get(p, 0) + 1
+            inhibit: dict[str, int] = {}
+            read: dict[str, int] = {}
+        else:
+            pre, post, inhibit, read = draw(arcs), draw(arcs), draw(arcs), draw(arcs)
+            if draw(st.integers(0, 2)):
+                inhibit = {}
+            if draw(st.integers(0, 2)):
+                read = {}
+        b.transition(
+            f"T{i}",
+            pre=pre,
+            post=post,
+            inhibit=inhibit,
+            read=read,
+            timing=draw(TIMINGS),
+            priority=draw(st.integers(0, 2)),
+        )
+    return b.build()
+
+
+def simulated(net: Net, seed: int, policy: str, until: int, cap: int) -> list[tuple[Any, ...]]:
+    trace = MemoryTrace()
+    Simulator(net, seed=seed, policy=policy, max_firings_per_instant=cap, trace=trace).run(
+        until=until
+    )
+    out: list[tuple[Any, ...]] = []
+    for r in trace.records:
+        if r["event"] == "start":
+            out.append(("start", r["time"], r["seq"], r["transition"], r["finish"]))
+        elif r["event"] in ("fire", "end"):
+            out.append((r["event"], r["time"], r["seq"], r["transition"]))
+    return out
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    net=nets(),
+    seed=st.integers(0, 2**64 - 1),
+    policy=st.sampled_from(["order", "random"]),
+    until=st.integers(0, 25),
+)
+def test_same_trace_as_the_reference(net: Net, seed: int, policy: str, until: int) -> None:
+    cap = 60
+    try:
+        expected: list[tuple[Any, ...]] | None = reference(net, seed, policy, until, cap)
+    except RefZeno:
+        expected = None
+    if expected is None:
+        try:
+            simulated(net, seed, policy, until, cap)
+        except ZenoError:
+            return
+        raise AssertionError("the reference hit the zeno cap but the simulator did not")
+    assert simulated(net, seed, policy, until, cap) == expected
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(net=nets(), seed=st.integers(0, 1000), policy=st.sampled_from(["order", "random"]))
+def test_every_start_is_allowed_by_the_firing_rule(net: Net, seed: int, policy: str) -> None:
+    trace = MemoryTrace()
+    sim = Simulator(net, seed=seed, policy=policy, max_firings_per_instant=60, trace=trace)
+    try:
+        sim.run(until=20)
+    except ZenoError:
+        pass
+    caps = capacities(net)
+    m = list(net.initial_marking())
+    pending = [0] * len(net.places)
+    for r in trace.records:
+        if r["event"] not in ("fire", "start", "end"):
+            continue
+        t = net.transition(r["transition"])
+        if r["event"] == "end":
+            for p, w in t.post:
+                m[p] += w
+                pending[p] -= w
+            continue
+        assert is_enabled(t, m, caps, pending), r
+        for p, w in t.pre:
+            m[p] -= w
+        for p, w in t.post:
+            if r["event"] == "fire":
+                m[p] += w
+            else:
+                pending[p] += w
+        assert all(v >= 0 for v in m)
+        assert all(c is None or m[p] + pending[p] <= c for p, c in enumerate(caps))
+    assert tuple(m) == sim.marking
+    assert tuple(pending) == sim.pending
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(net=nets(conservative=True), seed=st.integers(0, 1000))
+def test_p_invariant_kept_counting_tokens_in_flight(net: Net, seed: int) -> None:
+    # every transition moves as many tokens as it takes: sum(m) + sum(pending) is invariant
+    total = sum(net.initial_marking())
+    sim = Simulator(net, seed=seed, policy="random", max_firings_per_instant=40)
+    try:
+        for _ in range(30):
+            if not sim.step():
+                break
+            assert sum(sim.marking) + sum(sim.pending) == total
+    except ZenoError:
+        pass
