@@ -24,6 +24,8 @@ COMMANDS = [
     "verify",
     "import_pnml",
     "export",
+    "compile",
+    "run",
 ]
 
 EXIT_OK, EXIT_VIOLATED, EXIT_USAGE, EXIT_UNKNOWN = 0, 1, 2, 3

@@ -177,6 +177,38 @@ def load_file(path: str | Path, net: str | None = None) -> Net:
     return _build(prog, module, net)
 
 
+def is_library(path: str | Path) -> bool:
+    """True when the file parses and declares subnets but no root ``net``."""
+    module = parse(read_source(path))
+    return bool(module.nets) and not any(d.is_root for d in module.nets)
+
+
+def check_library(path: str | Path) -> list[str]:
+    """Parse and resolve a file of subnet definitions (no root net needed).
+
+    Returns the names of the subnets it defines; raises ``PnlError`` with all the
+    errors of the first failing stage.  Elaboration-time checks (values of
+    parameters) need an instance, so they run only when a net uses the subnets.
+    """
+    source = read_source(path)
+    prog = _Program()
+    module = prog.add(source, str(Path(path).resolve()))
+    if module is not None:
+        prog.load_imports(module, Path(path).parent)
+    prog.diags.raise_if_errors()
+    assert module is not None
+    decls: dict[str, ast.NetDecl] = {}
+    for mod in prog.modules:
+        for decl in mod.nets:
+            if decl.name in decls:
+                prog.diags.error(decl.span, f"duplicate definition '{decl.name}'")
+            decls.setdefault(decl.name, decl)
+    prog.diags.raise_if_errors()
+    Resolver(decls, prog.diags).run()
+    prog.diags.raise_if_errors()
+    return [d.name for d in module.nets]
+
+
 def load_text(text: str, name: str = "<string>", net: str | None = None) -> Net:
     """Load a model from text; imports of paths are relative to the current directory."""
     source = Source(name, text)

@@ -15,7 +15,7 @@ import functools
 from pathlib import Path
 from typing import Any
 
-from lark import Lark, Token, Transformer, Tree, v_args
+from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from pnl import ast
@@ -26,30 +26,45 @@ _GRAMMAR = Path(__file__).with_name("grammar.lark")
 MAX_SYNTAX_ERRORS = 20
 
 
-@functools.cache
-def lark_parser() -> Lark:
-    """The (cached) Lark LALR parser for the pnl grammar."""
-    return Lark(
-        _GRAMMAR.read_text(encoding="utf-8"),
-        parser="lalr",
-        propagate_positions=True,
-        maybe_placeholders=True,
-        cache=False,
-    )
-
-
 class _ToAst(Transformer[Token, Any]):
-    """Parse tree -> AST.  Every node gets a span from Lark's ``meta``."""
+    """Parse tree -> AST, run inside the LALR parser (no tree is built).
 
-    def __init__(self, source: Source) -> None:
+    Every node gets a span covering its children's spans; keywords are not
+    children, so a statement's span starts at its first name or value.
+    """
+
+    def __init__(self) -> None:
         super().__init__()
-        self.file = source.name
+        self.file = "<string>"
 
-    # -- spans
-    def _span(self, meta: Any) -> Span:
-        if getattr(meta, "empty", True):
+    # -- spans: a rule's span covers its first to its last child that has one
+    def _first(self, item: Any) -> Span | None:
+        if isinstance(item, Token):
+            return self._tok(item)
+        if isinstance(item, list | tuple):
+            for x in item:
+                sp = self._first(x)
+                if sp is not None:
+                    return sp
+            return None
+        return getattr(item, "span", None)
+
+    def _last(self, item: Any) -> Span | None:
+        if isinstance(item, Token):
+            return self._tok(item)
+        if isinstance(item, list | tuple):
+            for x in reversed(item):
+                sp = self._last(x)
+                if sp is not None:
+                    return sp
+            return None
+        return getattr(item, "span", None)
+
+    def _cover(self, ch: list[Any]) -> Span:
+        first, last = self._first(ch), self._last(ch)
+        if first is None or last is None:
             return Span(self.file, 0, 0, 0, 0)
-        return Span(self.file, meta.line, meta.column, meta.end_line, meta.end_column)
+        return Span(self.file, first.line, first.col, last.end_line, last.end_col)
 
     def _tok(self, tok: Token) -> Span:
         return Span(
@@ -64,31 +79,29 @@ class _ToAst(Transformer[Token, Any]):
     def start(self, items: list[Any]) -> list[Any]:
         return items
 
-    @v_args(meta=True)
-    def import_decl(self, meta: Any, ch: list[Any]) -> ast.ImportDecl:
+    def import_decl(self, ch: list[Any]) -> ast.ImportDecl:
         target = ch[0]
         if isinstance(target, Token) and target.type == "STRING":
-            return ast.ImportDecl(_unquote(str(target)), True, self._span(meta))
-        return ast.ImportDecl(str(target), False, self._span(meta))
+            return ast.ImportDecl(_unquote(str(target)), True, self._cover(ch))
+        return ast.ImportDecl(str(target), False, self._cover(ch))
 
-    def dotted(self, ch: list[Token]) -> str:
-        return ".".join(str(t) for t in ch)
+    def dotted(self, ch: list[Token]) -> Token:
+        tok = Token.new_borrow_pos("DOTTED", ".".join(str(t) for t in ch), ch[0])
+        tok.end_line, tok.end_column = ch[-1].end_line, ch[-1].end_column
+        return tok
 
-    @v_args(meta=True)
-    def net_decl(self, meta: Any, ch: list[Any]) -> ast.NetDecl:
-        return ast.NetDecl(str(ch[0]), True, (), _flatten(ch[1:]), self._span(meta))
+    def net_decl(self, ch: list[Any]) -> ast.NetDecl:
+        return ast.NetDecl(str(ch[0]), True, (), _flatten(ch[1:]), self._cover(ch))
 
-    @v_args(meta=True)
-    def subnet_decl(self, meta: Any, ch: list[Any]) -> ast.NetDecl:
+    def subnet_decl(self, ch: list[Any]) -> ast.NetDecl:
         params = tuple(ch[1] or ())
-        return ast.NetDecl(str(ch[0]), False, params, _flatten(ch[2:]), self._span(meta))
+        return ast.NetDecl(str(ch[0]), False, params, _flatten(ch[2:]), self._cover(ch))
 
     def params(self, ch: list[Any]) -> list[ast.Param]:
         return [p for p in ch if p is not None]
 
-    @v_args(meta=True)
-    def param(self, meta: Any, ch: list[Any]) -> ast.Param:
-        return ast.Param(str(ch[0]), ch[1], self._span(meta))
+    def param(self, ch: list[Any]) -> ast.Param:
+        return ast.Param(str(ch[0]), ch[1], self._cover(ch))
 
     # -- members
     def port_decl(self, ch: list[Any]) -> list[ast.PortDecl]:
@@ -104,8 +117,7 @@ class _ToAst(Transformer[Token, Any]):
     def place_decl(self, ch: list[ast.PlaceDecl]) -> list[ast.PlaceDecl]:
         return list(ch)
 
-    @v_args(meta=True)
-    def place_item(self, meta: Any, ch: list[Any]) -> ast.PlaceDecl:
+    def place_item(self, ch: list[Any]) -> ast.PlaceDecl:
         capacity: ast.Expr | None = None
         host: str | None = None
         for opt, value in ch[2:]:
@@ -113,7 +125,7 @@ class _ToAst(Transformer[Token, Any]):
                 capacity = value
             else:
                 host = value
-        return ast.PlaceDecl(str(ch[0]), ch[1], capacity, host, self._span(meta))
+        return ast.PlaceDecl(str(ch[0]), ch[1], capacity, host, self._cover(ch))
 
     def capacity(self, ch: list[Any]) -> tuple[str, Any]:
         return ("capacity", ch[0])
@@ -124,109 +136,87 @@ class _ToAst(Transformer[Token, Any]):
     def host_dir(self, ch: list[Token]) -> str:
         return str(ch[0])
 
-    @v_args(meta=True)
-    def trans_decl(self, meta: Any, ch: list[Any]) -> ast.TransDecl:
+    def trans_decl(self, ch: list[Any]) -> ast.TransDecl:
         inputs, outputs = ch[1] if ch[1] is not None else ((), ())
         return ast.TransDecl(
-            str(ch[0]), inputs, outputs, ch[2], tuple(ch[3:]), self._span(meta), ch[1] is not None
+            str(ch[0]), inputs, outputs, ch[2], tuple(ch[3:]), self._cover(ch), ch[1] is not None
         )
 
     def arcs(self, ch: list[Any]) -> tuple[tuple[ast.Arc, ...], tuple[ast.Arc, ...]]:
         return tuple(ch[0] or ()), tuple(ch[1] or ())
 
-    @v_args(meta=True)
-    def arc_decl(self, meta: Any, ch: list[Any]) -> ast.ArcDecl:
-        return ast.ArcDecl(ch[0], str(ch[1]), ch[2], self._span(meta))
+    def arc_decl(self, ch: list[Any]) -> ast.ArcDecl:
+        return ast.ArcDecl(ch[0], str(ch[1]), ch[2], self._cover(ch))
 
-    @v_args(meta=True)
-    def refinement(self, meta: Any, ch: list[Any]) -> ast.Refinement:
+    def refinement(self, ch: list[Any]) -> ast.Refinement:
         binds = tuple(b for b in ch[1:] if b is not None)
-        return ast.Refinement(str(ch[0]), binds, self._span(meta))
+        return ast.Refinement(str(ch[0]), binds, self._cover(ch))
 
     def arc_list(self, ch: list[ast.Arc]) -> list[ast.Arc]:
         return list(ch)
 
-    @v_args(meta=True)
-    def weighted_int(self, meta: Any, ch: list[Any]) -> ast.Arc:
-        return ast.Arc(ast.Num(int(ch[0]), self._tok(ch[0])), ch[1], self._span(meta))
+    def weighted_int(self, ch: list[Any]) -> ast.Arc:
+        return ast.Arc(ast.Num(int(ch[0]), self._tok(ch[0])), ch[1], self._cover(ch))
 
-    @v_args(meta=True)
-    def weighted_name(self, meta: Any, ch: list[Any]) -> ast.Arc:
-        return ast.Arc(ast.Ref((str(ch[0]),), self._tok(ch[0])), ch[1], self._span(meta))
+    def weighted_name(self, ch: list[Any]) -> ast.Arc:
+        return ast.Arc(ast.Ref((str(ch[0]),), self._tok(ch[0])), ch[1], self._cover(ch))
 
-    @v_args(meta=True)
-    def weighted_expr(self, meta: Any, ch: list[Any]) -> ast.Arc:
-        return ast.Arc(ch[0], ch[1], self._span(meta))
+    def weighted_expr(self, ch: list[Any]) -> ast.Arc:
+        return ast.Arc(ch[0], ch[1], self._cover(ch))
 
-    @v_args(meta=True)
-    def unit_arc(self, meta: Any, ch: list[Any]) -> ast.Arc:
-        return ast.Arc(None, ch[0], self._span(meta))
+    def unit_arc(self, ch: list[Any]) -> ast.Arc:
+        return ast.Arc(None, ch[0], self._cover(ch))
 
-    @v_args(meta=True)
-    def ref(self, meta: Any, ch: list[Token]) -> ast.Ref:
-        return ast.Ref(tuple(str(t) for t in ch), self._span(meta))
+    def ref(self, ch: list[Token]) -> ast.Ref:
+        return ast.Ref(tuple(str(t) for t in ch), self._cover(ch))
 
-    def _opt(self, kind: str, meta: Any, value: object) -> ast.TransOption:
-        return ast.TransOption(kind, value, self._span(meta))
+    def _opt(self, kind: str, ch: list[Any], value: object) -> ast.TransOption:
+        return ast.TransOption(kind, value, self._cover(ch))
 
-    @v_args(meta=True)
-    def inhibit(self, meta: Any, ch: list[Any]) -> ast.TransOption:
-        return self._opt("inhibit", meta, tuple(ch[0]))
+    def inhibit(self, ch: list[Any]) -> ast.TransOption:
+        return self._opt("inhibit", ch, tuple(ch[0]))
 
-    @v_args(meta=True)
-    def read(self, meta: Any, ch: list[Any]) -> ast.TransOption:
-        return self._opt("read", meta, tuple(ch[0]))
+    def read(self, ch: list[Any]) -> ast.TransOption:
+        return self._opt("read", ch, tuple(ch[0]))
 
-    @v_args(meta=True)
-    def delay(self, meta: Any, ch: list[Any]) -> ast.TransOption:
-        return self._opt("delay", meta, ch[0])
+    def delay(self, ch: list[Any]) -> ast.TransOption:
+        return self._opt("delay", ch, ch[0])
 
-    @v_args(meta=True)
-    def priority(self, meta: Any, ch: list[Any]) -> ast.TransOption:
-        return self._opt("priority", meta, ch[0])
+    def priority(self, ch: list[Any]) -> ast.TransOption:
+        return self._opt("priority", ch, ch[0])
 
-    @v_args(meta=True)
-    def guard(self, meta: Any, ch: list[Any]) -> ast.TransOption:
-        return self._opt("guard", meta, ch[0])
+    def guard(self, ch: list[Any]) -> ast.TransOption:
+        return self._opt("guard", ch, ch[0])
 
-    @v_args(meta=True)
-    def action(self, meta: Any, ch: list[Any]) -> ast.TransOption:
-        return self._opt("action", meta, ch[0])
+    def action(self, ch: list[Any]) -> ast.TransOption:
+        return self._opt("action", ch, ch[0])
 
-    @v_args(meta=True)
-    def fixed(self, meta: Any, ch: list[Any]) -> ast.Delay:
-        return ast.Delay("fixed", ch[0], None, self._span(meta))
+    def fixed(self, ch: list[Any]) -> ast.Delay:
+        return ast.Delay("fixed", ch[0], None, self._cover(ch))
 
-    @v_args(meta=True)
-    def exponential(self, meta: Any, ch: list[Any]) -> ast.Delay:
-        return ast.Delay("exponential", ch[0], ch[1], self._span(meta))
+    def exponential(self, ch: list[Any]) -> ast.Delay:
+        return ast.Delay("exponential", ch[0], ch[1], self._cover(ch))
 
-    @v_args(meta=True)
-    def pure_exponential(self, meta: Any, ch: list[Any]) -> ast.Delay:
-        return ast.Delay("exponential", None, ch[0], self._span(meta))
+    def pure_exponential(self, ch: list[Any]) -> ast.Delay:
+        return ast.Delay("exponential", None, ch[0], self._cover(ch))
 
-    @v_args(meta=True)
-    def uniform(self, meta: Any, ch: list[Any]) -> ast.Delay:
-        return ast.Delay("uniform", ch[0], ch[1], self._span(meta))
+    def uniform(self, ch: list[Any]) -> ast.Delay:
+        return ast.Delay("uniform", ch[0], ch[1], self._cover(ch))
 
-    @v_args(meta=True)
-    def host_call(self, meta: Any, ch: list[Any]) -> ast.HostCallNode:
+    def host_call(self, ch: list[Any]) -> ast.HostCallNode:
         args = tuple(a for a in ch[1:] if a is not None)
-        return ast.HostCallNode(str(ch[0]), args, self._span(meta))
+        return ast.HostCallNode(str(ch[0]), args, self._cover(ch))
 
-    @v_args(meta=True)
-    def inst_decl(self, meta: Any, ch: list[Any]) -> ast.InstDecl:
+    def inst_decl(self, ch: list[Any]) -> ast.InstDecl:
         binds = tuple(b for b in ch[2:] if b is not None)
-        return ast.InstDecl(str(ch[0]), str(ch[1]), binds, self._span(meta), self._tok(ch[1]))
+        return ast.InstDecl(str(ch[0]), str(ch[1]), binds, self._cover(ch), self._tok(ch[1]))
 
-    @v_args(meta=True)
-    def binding(self, meta: Any, ch: list[Any]) -> ast.Binding:
-        return ast.Binding(str(ch[0]), ch[1], self._span(meta))
+    def binding(self, ch: list[Any]) -> ast.Binding:
+        return ast.Binding(str(ch[0]), ch[1], self._cover(ch))
 
-    @v_args(meta=True)
-    def prop_decl(self, meta: Any, ch: list[Any]) -> ast.PropDecl:
+    def prop_decl(self, ch: list[Any]) -> ast.PropDecl:
         kind, expr = ch[1]
-        return ast.PropDecl(str(ch[0]), kind, expr, self._span(meta))
+        return ast.PropDecl(str(ch[0]), kind, expr, self._cover(ch))
 
     def p_deadlock(self, ch: list[Any]) -> tuple[str, None]:
         return ("deadlock_free", None)
@@ -240,64 +230,51 @@ class _ToAst(Transformer[Token, Any]):
     def p_reachable(self, ch: list[Any]) -> tuple[str, Any]:
         return ("reachable", ch[0])
 
-    @v_args(meta=True)
-    def final_decl(self, meta: Any, ch: list[Any]) -> ast.FinalDecl:
-        return ast.FinalDecl(str(ch[0]), ch[1], self._span(meta))
+    def final_decl(self, ch: list[Any]) -> ast.FinalDecl:
+        return ast.FinalDecl(str(ch[0]), ch[1], self._cover(ch))
 
     # -- predicates
-    @v_args(meta=True)
-    def b_or(self, meta: Any, ch: list[Any]) -> ast.BOr:
+    def b_or(self, ch: list[Any]) -> ast.BOr:
         left = ch[0].items if isinstance(ch[0], ast.BOr) else (ch[0],)
-        return ast.BOr((*left, ch[1]), self._span(meta))
+        return ast.BOr((*left, ch[1]), self._cover(ch))
 
-    @v_args(meta=True)
-    def b_and(self, meta: Any, ch: list[Any]) -> ast.BAnd:
+    def b_and(self, ch: list[Any]) -> ast.BAnd:
         left = ch[0].items if isinstance(ch[0], ast.BAnd) else (ch[0],)
-        return ast.BAnd((*left, ch[1]), self._span(meta))
+        return ast.BAnd((*left, ch[1]), self._cover(ch))
 
-    @v_args(meta=True)
-    def b_not(self, meta: Any, ch: list[Any]) -> ast.BNot:
-        return ast.BNot(ch[0], self._span(meta))
+    def b_not(self, ch: list[Any]) -> ast.BNot:
+        return ast.BNot(ch[0], self._cover(ch))
 
-    @v_args(meta=True)
-    def b_cmp(self, meta: Any, ch: list[Any]) -> ast.Cmp:
-        return ast.Cmp(ch[0], str(ch[1]), ch[2], self._span(meta))
+    def b_cmp(self, ch: list[Any]) -> ast.Cmp:
+        return ast.Cmp(ch[0], str(ch[1]), ch[2], self._cover(ch))
 
-    @v_args(meta=True)
-    def b_true(self, meta: Any, ch: list[Any]) -> ast.BConst:
-        return ast.BConst(True, self._span(meta))
+    def b_true(self, ch: list[Any]) -> ast.BConst:
+        return ast.BConst(True, self._cover(ch))
 
-    @v_args(meta=True)
-    def b_false(self, meta: Any, ch: list[Any]) -> ast.BConst:
-        return ast.BConst(False, self._span(meta))
+    def b_false(self, ch: list[Any]) -> ast.BConst:
+        return ast.BConst(False, self._cover(ch))
 
-    @v_args(meta=True)
-    def b_mutex(self, meta: Any, ch: list[Any]) -> ast.Mutex:
-        return ast.Mutex(tuple(ch), self._span(meta))
+    def b_mutex(self, ch: list[Any]) -> ast.Mutex:
+        return ast.Mutex(tuple(ch), self._cover(ch))
 
     # -- integer expressions
-    def _bin(self, op: str, meta: Any, ch: list[Any]) -> ast.BinOp:
-        return ast.BinOp(op, ch[0], ch[1], self._span(meta))
+    def _bin(self, op: str, ch: list[Any]) -> ast.BinOp:
+        return ast.BinOp(op, ch[0], ch[1], self._cover(ch))
 
-    @v_args(meta=True)
-    def add(self, meta: Any, ch: list[Any]) -> ast.BinOp:
-        return self._bin("+", meta, ch)
+    def add(self, ch: list[Any]) -> ast.BinOp:
+        return self._bin("+", ch)
 
-    @v_args(meta=True)
-    def sub(self, meta: Any, ch: list[Any]) -> ast.BinOp:
-        return self._bin("-", meta, ch)
+    def sub(self, ch: list[Any]) -> ast.BinOp:
+        return self._bin("-", ch)
 
-    @v_args(meta=True)
-    def mul(self, meta: Any, ch: list[Any]) -> ast.BinOp:
-        return self._bin("*", meta, ch)
+    def mul(self, ch: list[Any]) -> ast.BinOp:
+        return self._bin("*", ch)
 
-    @v_args(meta=True)
-    def div(self, meta: Any, ch: list[Any]) -> ast.BinOp:
-        return self._bin("/", meta, ch)
+    def div(self, ch: list[Any]) -> ast.BinOp:
+        return self._bin("/", ch)
 
-    @v_args(meta=True)
-    def neg(self, meta: Any, ch: list[Any]) -> ast.Neg:
-        return ast.Neg(ch[0], self._span(meta))
+    def neg(self, ch: list[Any]) -> ast.Neg:
+        return ast.Neg(ch[0], self._cover(ch))
 
     def num(self, ch: list[Token]) -> ast.Num:
         text = str(ch[0])
@@ -306,6 +283,17 @@ class _ToAst(Transformer[Token, Any]):
 
     def string(self, ch: list[Token]) -> ast.Str:
         return ast.Str(_unquote(str(ch[0])), self._tok(ch[0]))
+
+
+@functools.cache
+def lark_parser() -> Lark:
+    """The (cached) Lark LALR parser for the pnl grammar, building the AST as it parses."""
+    return Lark(
+        _GRAMMAR.read_text(encoding="utf-8"),
+        parser="lalr",
+        maybe_placeholders=True,
+        transformer=_ToAst(),
+    )
 
 
 def _unquote(text: str) -> str:
@@ -434,10 +422,14 @@ def parse(source: Source) -> ast.Module:
     """
     diags = Diagnostics({source.name: source})
     text = source.text
-    tree: Tree[Token] | None = None
+    items: list[Any] | None = None
+    parser = lark_parser()
+    transformer = parser.options.transformer
+    assert isinstance(transformer, _ToAst)
+    transformer.file = source.name
     while True:
         try:
-            tree = lark_parser().parse(text)
+            items = parser.parse(text)  # type: ignore[assignment]
             break
         except UnexpectedInput as err:
             _syntax_error(source, err, diags)
@@ -449,8 +441,7 @@ def parse(source: Source) -> ast.Module:
                 break
             text = new_text
     diags.raise_if_errors()
-    assert tree is not None
-    items = _ToAst(source).transform(tree)
+    assert items is not None
     imports = tuple(i for i in items if isinstance(i, ast.ImportDecl))
     nets = tuple(i for i in items if isinstance(i, ast.NetDecl))
     return ast.Module(source, imports, nets)

@@ -55,7 +55,9 @@ def test_rendered_format_has_line_and_caret() -> None:
 
 @pytest.mark.parametrize("path", CASES, ids=lambda p: p.stem)
 def test_cli_exit_code_2_and_no_traceback(path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["check", str(path)]) == 2
+    # `check` accepts a file of subnets only (a library); drawing needs a root net
+    command = "dot" if path.stem == "noroot" else "check"
+    assert main([command, str(path)]) == 2
     err = capsys.readouterr().err
     assert "Traceback" not in err
     for line, col, _ in expectations(path):

@@ -13,6 +13,7 @@ import pnl
 from pnl.cli import main
 from pnl.compiler.dot import render, to_dot
 from pnl.dump import dump
+from pnl.frontend import is_library
 
 ROOT = Path(__file__).resolve().parent.parent
 MODELS = sorted((ROOT / "models").rglob("*.pnl"))
@@ -33,6 +34,8 @@ def rel(p: Path) -> str:
 @pytest.mark.parametrize("path", MODELS, ids=rel)
 def test_every_model_checks_and_draws(path: Path, tmp_path: Path) -> None:
     assert main(["check", "-q", rel(path)]) == 0
+    if is_library(path):
+        return  # subnets only: nothing to draw without a root net
     out = tmp_path / "net.dot"
     assert main(["dot", rel(path), "-o", str(out)]) == 0
     assert out.read_text().startswith("digraph")

@@ -20,8 +20,15 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     errors = []
+    from pnl.frontend import check_library, is_library
+
     for path in args.model:
         try:
+            if args.net is None and not args.dump_ir and is_library(path):
+                names = check_library(path)
+                if not args.quiet:
+                    print(f"{path}: ok: library of {len(names)} subnets: {', '.join(names)}")
+                continue
             net = pnl.load(path, args.net)
         except pnl.PnlError as err:
             errors.append(err.render())
