@@ -26,6 +26,8 @@ COMMANDS = [
     "export",
     "compile",
     "run",
+    "robot",
+    "experiment",
 ]
 
 EXIT_OK, EXIT_VIOLATED, EXIT_USAGE, EXIT_UNKNOWN = 0, 1, 2, 3

@@ -162,7 +162,6 @@ class RobotHost(Host):
                 sim.inject(f.eof_place)
         if self.pcbs > 1:
             sim.inject(self.more_to_do_place, self.pcbs - 1)
-        self._record(0)
 
     def guard(self, call: HostCall, transition: Transition) -> bool:
         fn = self._guards.get(call.name)
