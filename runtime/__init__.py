@@ -19,7 +19,7 @@ from __future__ import annotations
 from pnl.runtime.errors import HostError, ReentrancyError, SimulationError, ZenoError
 from pnl.runtime.host import Host, host_connections
 from pnl.runtime.prng import Prng
-from pnl.runtime.replay import ReplayResult, load_witness, replay_witness
+from pnl.runtime.replay import ReplayResult, load_witness, parse_witness, replay_witness
 from pnl.runtime.simulator import (
     DEFAULT_MAX_FIRINGS_PER_INSTANT,
     POLICIES,
@@ -48,5 +48,6 @@ __all__ = [
     "dumps",
     "host_connections",
     "load_witness",
+    "parse_witness",
     "replay_witness",
 ]

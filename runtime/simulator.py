@@ -95,7 +95,10 @@ class Simulator:
         self.seed = seed
         self.policy = policy
         self.max_firings_per_instant = max_firings_per_instant
-        self.rng = Prng(seed)
+        try:
+            self.rng = Prng(seed)
+        except (TypeError, ValueError) as err:
+            raise SimulationError(str(err)) from None
         self._trace = trace
         _check_timings(net)
         if host is None:

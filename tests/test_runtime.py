@@ -341,7 +341,7 @@ def test_bad_arguments() -> None:
         Simulator(chain(), policy="fifo")
     with pytest.raises(SimulationError, match="max_firings_per_instant"):
         Simulator(chain(), max_firings_per_instant=0)
-    with pytest.raises(ValueError, match="out of range"):
+    with pytest.raises(SimulationError, match="out of range"):
         Simulator(chain(), seed=-1)
     sim = Simulator(chain())
     with pytest.raises(SimulationError, match="until"):

@@ -116,7 +116,10 @@ def _replay(net: Net, args: argparse.Namespace) -> int:
 
 
 def _run(net: Net, args: argparse.Namespace) -> int:
-    connections = host_connections(net)
+    main = Path(args.model).resolve()
+    connections = sorted(
+        host_connections(net), key=lambda c: Path(c[0].file).resolve() != main
+    )  # the model's own file first (stable: source order within each group)
     if connections:
         span, what = connections[0]
         more = f" (and {len(connections) - 1} more)" if len(connections) > 1 else ""
