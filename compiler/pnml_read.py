@@ -35,8 +35,8 @@ from defusedxml import DefusedXmlException
 
 from pnl.build import NetBuilder
 from pnl.diagnostics import Diagnostic, PnlError
-from pnl.ir import And as PAnd
 from pnl.ir import IMMEDIATE, Compare, Final, HostRole, Net, Predicate, Timing, TimingKind
+from pnl.ir import And as PAnd
 from pnl.span import Span
 
 

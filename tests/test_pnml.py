@@ -1,0 +1,207 @@
+"""PNML in and out: dialects, safety of the XML parser, errors, round trips."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import pnl
+from pnl.build import NetBuilder
+from pnl.cli import main
+from pnl.compiler.pnl_writer import KEYWORDS, mangle_all, write_pnl
+from pnl.compiler.pnml_read import loads_pnml
+from pnl.compiler.pnml_write import write_pnml
+from pnl.diagnostics import PnlError
+from pnl.ir import HostRole, Net, Timing, TimingKind
+
+HEAD = (
+    '<pnml xmlns="http://www.pnml.org/version-2009/grammar/pnml"><net id="n" type="x"><page id="g">'
+)
+TAIL = "</page></net></pnml>"
+NODES = (
+    '<place id="p"><name><text>P</text></name><initialMarking><text>3</text></initialMarking>'
+    '</place><place id="q"/><transition id="t"/>'
+)
+
+
+def _inhibit_weight(arc: str) -> tuple[tuple[int, int], ...]:
+    net = loads_pnml(HEAD + NODES + arc + TAIL)
+    return net.transitions[0].inhibit
+
+
+def test_tapaal_inhibitor() -> None:
+    arc = (
+        '<arc id="a" source="p" target="t" type="inhibitor"><inscription><text>2</text>'
+        "</inscription></arc>"
+    )
+    assert _inhibit_weight(arc) == ((0, 2),)
+
+
+def test_pipe_inhibitor() -> None:
+    arc = (
+        '<arc id="a" source="p" target="t"><inscription><value>Default,2</value>'
+        '</inscription><type value="inhibitor"/></arc>'
+    )
+    assert _inhibit_weight(arc) == ((0, 2),)
+
+
+def test_prom_pm4py_inhibitor() -> None:
+    arc = (
+        '<arc id="a" source="p" target="t"><name><text>1</text></name>'
+        "<arctype><text>inhibitor</text></arctype></arc>"
+    )
+    assert _inhibit_weight(arc) == ((0, 1),)
+
+
+def test_snakes_inhibitor() -> None:
+    arc = (
+        '<arc id="a" source="p" target="t"><inscription><text>1</text></inscription>'
+        "<type>inhibitor</type></arc>"
+    )
+    assert _inhibit_weight(arc) == ((0, 1),)
+
+
+def test_nested_pages_and_reference_nodes() -> None:
+    text = (
+        HEAD + '<place id="p"><initialMarking><text>1</text></initialMarking></place>'
+        '<page id="sub"><referencePlace id="rp" ref="p"/><transition id="t"/>'
+        '<arc id="a" source="rp" target="t"/></page>' + TAIL
+    )
+    net = loads_pnml(text)
+    assert net.transitions[0].pre == ((0, 1),)
+
+
+def test_billion_laughs_is_refused() -> None:
+    bomb = (
+        '<?xml version="1.0"?><!DOCTYPE lolz [<!ENTITY lol "lol">'
+        '<!ENTITY lol2 "&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;">]>'
+        "<pnml><net id='n'><page id='g'><place id='&lol2;'/></page></net></pnml>"
+    )
+    with pytest.raises(PnlError, match="unsafe XML"):
+        loads_pnml(bomb)
+
+
+def test_external_entity_is_refused() -> None:
+    xxe = (
+        '<?xml version="1.0"?><!DOCTYPE x [<!ENTITY e SYSTEM "file:///etc/passwd">]>'
+        "<pnml><net id='n'><page id='g'><place id='&e;'/></page></net></pnml>"
+    )
+    with pytest.raises(PnlError, match="unsafe XML"):
+        loads_pnml(xxe)
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("<pnml><net", "malformed XML"),
+        ("<foo/>", "not PNML"),
+        ("<pnml></pnml>", "no <net>"),
+        (
+            HEAD + '<place id="p"><initialMarking><text>x</text></initialMarking></place>' + TAIL,
+            "non-negative integer",
+        ),
+        (HEAD + NODES + '<arc id="a" source="p" target="q"/>' + TAIL, "join a place"),
+        (HEAD + NODES + '<arc id="a" source="t" target="zz"/>' + TAIL, "join a place"),
+        (HEAD + NODES + '<arc id="a" source="p" target="t" type="reset"/>' + TAIL, "reset"),
+        (HEAD + '<place id="p"/><place id="p"/>' + TAIL, "duplicate node id"),
+    ],
+)
+def test_bad_pnml_is_a_clear_error(text: str, message: str) -> None:
+    with pytest.raises(PnlError, match=message):
+        loads_pnml(text, "bad.pnml")
+
+
+def test_cli_bad_pnml_exits_2(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    bad = tmp_path / "bad.pnml"
+    bad.write_text("<pnml><net")
+    assert main(["verify", str(bad)]) == 2
+    assert main(["import", str(bad)]) == 2
+    assert "bad.pnml:1:" in capsys.readouterr().err
+
+
+def test_mangling_is_deterministic_and_valid() -> None:
+    names = ["a b", "a_b", "net", "1x", "ok", "a-b"]
+    out = mangle_all(names)
+    assert out == ["a_b", "a_b_2", "net_", "_1x", "ok", "a_b_3"]
+    assert not set(out) & KEYWORDS
+
+
+def _untimed(net: Net) -> tuple[object, ...]:
+    return (
+        tuple((p.initial, p.capacity) for p in net.places),
+        tuple((t.pre, t.post, t.inhibit, t.read) for t in net.transitions),
+    )
+
+
+@st.composite
+def nets(draw: st.DrawFn) -> Net:
+    n_p = draw(st.integers(1, 5))
+    names = draw(
+        st.lists(
+            st.sampled_from(["A", "b c", "net", "x.y", "ok", "9z", "é"]), min_size=n_p, max_size=n_p
+        )
+    )
+    b = NetBuilder(draw(st.sampled_from(["N", "my net"])))
+    pnames = []
+    for i, n in enumerate(names):
+        pname = f"{n}{i}"
+        pnames.append(pname)
+        m0 = draw(st.integers(0, 3))
+        b.place(
+            pname,
+            m0,
+            draw(st.sampled_from([None, m0 + 1, 5])),
+            draw(st.sampled_from(list(HostRole))),
+        )
+    arcs = st.dictionaries(st.sampled_from(pnames), st.integers(1, 4), max_size=3)
+    for t in range(draw(st.integers(0, 4))):
+        timing = draw(
+            st.sampled_from(
+                [
+                    Timing(TimingKind.IMMEDIATE),
+                    Timing(TimingKind.FIXED, delay=2),
+                    Timing(TimingKind.UNIFORM, low=1, high=4),
+                ]
+            )
+        )
+        b.transition(
+            f"t {t}",
+            draw(arcs),
+            draw(arcs),
+            draw(arcs),
+            draw(arcs),
+            timing=timing,
+            priority=draw(st.integers(0, 2)),
+        )
+    return b.build()
+
+
+@settings(max_examples=60, deadline=None)
+@given(nets())
+def test_round_trip_pnl_pnml_pnl(net: Net) -> None:
+    text, _ = write_pnml(net)
+    back = loads_pnml(text)
+    assert _untimed(back) == _untimed(net)
+    assert [t.timing for t in back.transitions] == [t.timing for t in net.transitions]
+    assert [p.host for p in back.places] == [p.host for p in net.places]
+    # and through the .pnl writer and the real front end
+    again = pnl.loads(write_pnl(back), "rt.pnl")
+    assert _untimed(again) == _untimed(net)
+    assert [t.priority for t in again.transitions] == [t.priority for t in net.transitions]
+
+
+def test_export_lists_what_pnml_cannot_say(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    src = tmp_path / "m.pnl"
+    src.write_text(
+        "net M { place A = 1 capacity 2, B host out; transition T: A -> B delay 3 "
+        "guard ok(1) action go; property p: invariant A <= 1; }\n"
+    )
+    out = tmp_path / "m.pnml"
+    assert main(["export", str(src), "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    for what in ("capacity", "host connection", "timing", "guard", "action", "propert"):
+        assert what in err
+    assert main(["import", str(out), "-o", str(tmp_path / "back.pnl")]) == 0
+    back = pnl.load(str(tmp_path / "back.pnl"))
+    assert back.place("A").capacity == 2 and back.transition("T").timing.delay == 3

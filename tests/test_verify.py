@@ -1,0 +1,234 @@
+"""Unit tests of the verifier: explorer vs the reference firing rule, abstraction, verdicts."""
+
+from __future__ import annotations
+
+import json
+import random
+from collections import deque
+
+import numpy as np
+import pytest
+
+import pnl
+from pnl.build import NetBuilder
+from pnl.cli import main
+from pnl.compiler.abstraction import abstract
+from pnl.compiler.coverability import coverability
+from pnl.compiler.invariants import incidence, invariants
+from pnl.compiler.statespace import Budget, compile_net, explore
+from pnl.compiler.verify import Options, replay, verify
+from pnl.firing import capacities, fire, is_enabled
+from pnl.ir import Net, Timing, TimingKind
+
+
+def reference_bfs(net: Net, limit: int = 20000) -> tuple[set[tuple[int, ...]], int, int]:
+    """Plain BFS on pnl.firing: (markings, edges, dead markings)."""
+    caps = capacities(net)
+    m0 = net.initial_marking()
+    seen = {m0}
+    todo = deque([m0])
+    edges = dead = 0
+    while todo:
+        m = todo.popleft()
+        k = 0
+        for t in net.transitions:
+            if is_enabled(t, m, caps):
+                k += 1
+                m2 = fire(t, m)
+                if m2 not in seen:
+                    seen.add(m2)
+                    todo.append(m2)
+                    assert len(seen) < limit
+        edges += k
+        dead += k == 0
+    return seen, edges, dead
+
+
+def random_inhibitor_net(seed: int) -> Net:
+    rng = random.Random(seed)
+    n_p = rng.randint(2, 5)
+    b = NetBuilder(f"i{seed}")
+    for p in range(n_p):
+        b.place(f"p{p}", rng.choice([0, 1, 2]), capacity=rng.choice([None, None, 2, 3]))
+    for t in range(rng.randint(1, 6)):
+        pre = {f"p{p}": rng.randint(1, 2) for p in rng.sample(range(n_p), rng.randint(1, 2))}
+        post = {f"p{p}": rng.randint(1, 2) for p in rng.sample(range(n_p), rng.randint(0, 2))}
+        inh = {f"p{p}": rng.randint(1, 3) for p in rng.sample(range(n_p), rng.randint(0, 1))}
+        read = {f"p{p}": 1 for p in rng.sample(range(n_p), rng.randint(0, 1))}
+        b.transition(f"t{t}", pre=pre, post=post, inhibit=inh, read=read)
+    return b.build()
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_explorer_matches_reference_firing_rule(seed: int) -> None:
+    net = random_inhibitor_net(seed)
+    # bounded by construction? not always: skip the unbounded ones via a budget
+    try:
+        ref, edges, dead = reference_bfs(net, 3000)
+    except AssertionError:
+        pytest.skip("unbounded sample")
+    ss = explore(compile_net(net), Budget(max_states=5000), explorer=None)
+    assert ss.complete
+    assert {ss.marking(i) for i in range(ss.n_states)} == ref
+    assert ss.n_edges == edges
+    assert ss.dead.size == dead
+    for i in ss.dead.tolist():  # shortest paths replay and end where they claim
+        assert replay(net, [ss.net.labels[t] for t in ss.path(i)])[-1] == ss.marking(i)
+
+
+def test_small_chunks_give_the_same_space() -> None:
+    from pnl.compiler.statespace import VectorExplorer
+
+    net = random_inhibitor_net(3)
+    a = explore(compile_net(net))
+    b = VectorExplorer(chunk=2).explore(compile_net(net), Budget())
+    assert a.n_states == b.n_states and a.n_edges == b.n_edges
+    assert np.array_equal(np.sort(a.markings, axis=0), np.sort(b.markings, axis=0))
+
+
+def _chain(n: int) -> Net:
+    b = NetBuilder("chain")
+    b.place("A", n)
+    b.place("B")
+    b.transition("T", pre={"A": 1}, post={"B": 1})
+    b.transition("U", pre={"B": 1}, post={"A": 1})
+    return b.build()
+
+
+def test_budget_gives_partial_unknown() -> None:
+    r = verify(_chain(50), Options(max_states=10))
+    assert not r.space.complete and r.states is None
+    assert r.space.n_states == 10
+    assert "budget" in (r.space.reason or "")
+    # structurally bounded by the P-invariant A + B
+    assert r.bounded.status == "holds" and r.upper_bounds["A"] == 50
+    assert r.deadlock_free.status == "unknown"
+
+
+def test_exact_bounds_and_liveness() -> None:
+    r = verify(_chain(3))
+    assert r.states == 4 and r.edges == 6
+    assert r.bounds == {"A": 3, "B": 3}
+    assert r.live.status == "holds" and r.reversible.status == "holds"
+    assert r.exit_code() == 0
+    g = r.graph()
+    assert g.number_of_nodes() == 4 and g.number_of_edges() == 6
+
+
+def test_invariants_are_invariant() -> None:
+    for seed in range(20):
+        net = random_inhibitor_net(seed)
+        inv = invariants(net)
+        c = incidence(net)
+        for y in inv.p or []:
+            assert all(
+                sum(y.get(p, 0) * c[p][t] for p in range(len(c))) == 0
+                for t in range(len(net.transitions))
+            )
+            assert all(v > 0 for v in y.values())
+        for x in inv.t or []:
+            assert all(
+                sum(c[p][t] * x.get(t, 0) for t in range(len(net.transitions))) == 0
+                for p in range(len(c))
+            )
+
+
+def test_karp_miller_exact_on_inhibitor_free() -> None:
+    b = NetBuilder("km")
+    b.place("A", 1)
+    b.place("B")
+    b.place("C", 1)
+    b.transition("grow", pre={"A": 1}, post={"A": 1, "B": 1})
+    b.transition("stop", pre={"A": 1, "C": 1})
+    r = coverability(b.build())
+    assert r.complete and r.unbounded == frozenset({1})
+    assert r.bounds == {0: 1, 2: 1}
+
+
+def test_inhibitor_blocks_unsound_pump() -> None:
+    # B grows, but an inhibitor on B stops the growth at 3: bounded, no pump allowed
+    b = NetBuilder("inh")
+    b.place("A", 1)
+    b.place("B")
+    b.transition("grow", pre={"A": 1}, post={"A": 1, "B": 1}, inhibit={"B": 3})
+    net = b.build()
+    r = verify(net)
+    assert r.bounded.status == "holds" and r.bounds["B"] == 3
+    assert r.states == 4
+
+
+def test_timed_split_is_sound_for_intermediate_states() -> None:
+    # A -> B takes 5 ticks: while in progress neither A nor B is marked.
+    b = NetBuilder("timed")
+    b.place("A", 1)
+    b.place("B")
+    b.transition("T", pre={"A": 1}, post={"B": 1}, timing=Timing(TimingKind.FIXED, delay=5))
+    net = b.build()
+    a = abstract(net)
+    assert not a.exact and [t.name for t in a.net.transitions] == ["T:start", "T:finish"]
+    r = verify(net)
+    assert r.states == 3  # A, in progress, B
+    assert verify(net, Options(untimed=True)).states == 2
+
+
+def test_model_properties_from_pnl() -> None:
+    src = """
+    net M {
+        place A = 1, B, C;
+        transition T: A -> B;
+        transition U: B -> C;
+        property safe: invariant A + B + C == 1;
+        property cap: bound B <= 0;
+        property reach: reachable C == 1;
+        property never: reachable A == 2;
+        property dl: deadlock_free;
+        final done: C == 1;
+    }
+    """
+    net = pnl.loads(src, "m.pnl")
+    r = verify(net)
+    v = {name: verdict for name, _, verdict in r.properties}
+    assert v["safe"].status == "holds"
+    assert v["cap"].status == "violated" and v["cap"].witness == ["T"]
+    assert v["reach"].status == "holds" and v["reach"].witness == ["T", "U"]
+    assert v["never"].status == "violated"
+    assert v["dl"].status == "holds"  # the only dead marking is final
+    assert r.exit_code() == 1
+    step = v["cap"].extra["witness_steps"][0]
+    assert step["step"] == "T" and step["origin"].startswith("m.pnl:4:")
+
+
+def test_inexact_abstraction_reports_unknown_not_violated() -> None:
+    src = """
+    net M {
+        place A = 1, B;
+        transition T: A -> B delay 3;
+        property never_b: invariant B == 0;
+    }
+    """
+    net = pnl.loads(src, "m.pnl")
+    r = verify(net)
+    ((_, _, v),) = r.properties
+    assert v.status == "unknown" and v.witness == ["T:start", "T:finish"]
+    assert replay(net, v.witness)[-1] == (0, 1)
+    assert verify(net, Options(untimed=True)).properties[0][2].status == "violated"
+
+
+def test_cli_json_and_exit_codes(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    ok = tmp_path / "ok.pnl"
+    ok.write_text("net N { place A = 1, B; transition T: A -> B; transition U: B -> A; }\n")
+    assert main(["verify", str(ok), "--format", "json"]) == 0
+    j = json.loads(capsys.readouterr().out)
+    for key in ("states", "edges", "complete", "bounded", "deadlock_free", "live", "properties"):
+        assert key in j
+    assert j["bounded"]["bounds"] == {"A": 1, "B": 1}
+    bad = tmp_path / "bad.pnl"
+    bad.write_text("net N { place A = 1; transition T: A -> Q; }\n")
+    assert main(["verify", str(bad)]) == 2
+    assert main(["verify", str(ok), "--max-states", "0"]) == 2
+    assert main(["verify", str(ok), "--replay", "T,U,T"]) == 0
+    assert main(["verify", str(ok), "--replay", "U"]) == 1
+    big = tmp_path / "big.pnl"
+    big.write_text("net N { place A = 1, B; transition T: A -> A, B; }\n")
+    assert main(["verify", str(big), "--max-states", "50"]) == 1  # unbounded: violated
+    capsys.readouterr()
