@@ -1,0 +1,88 @@
+"""The C back end: ``pnlc compile MODEL --target c -o DIR``.
+
+:func:`generate_c` renders the Jinja2 templates in ``compiler/templates/``
+(``StrictUndefined``: a missing variable is an error, never empty text) from
+the :class:`~pnl.compiler.cview.CView` of a net and returns the files to write:
+``<prefix>.h``, ``<prefix>.c`` and the fixed support file ``pnl_prng.h``.
+:func:`write_c` writes them atomically.  Generation is deterministic: the same
+net and options give byte-identical files (no dates, no absolute paths).
+
+>>> from pnl.build import NetBuilder
+>>> b = NetBuilder("blink"); _ = b.place("ON", 1); _ = b.transition("T", pre={"ON": 1})
+>>> sorted(generate_c(b.build()))
+['blink.c', 'blink.h', 'pnl_prng.h']
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+import jinja2
+
+from pnl.compiler.cview import CView, build_view
+from pnl.fileio import write_text_atomic
+from pnl.ir import Net
+
+TEMPLATES = Path(__file__).parent / "templates"
+# The fixed support files live with the runtime's C sources; read as data, not imported.
+SUPPORT_DIR = Path(__file__).resolve().parent.parent / "runtime" / "c"
+SUPPORT_FILES = ("pnl_prng.h",)
+
+
+def ctable(values: Iterable[int | str], per_line: int = 12) -> str:
+    """The body of a C initializer: comma-separated, ``per_line`` values a line, indented.
+
+    >>> print(ctable(range(5), per_line=3))
+        0, 1, 2,
+        3, 4
+    """
+    items = [str(v) for v in values]
+    lines = [", ".join(items[i : i + per_line]) for i in range(0, len(items), per_line)]
+    return ",\n".join("    " + line for line in lines)
+
+
+def _environment() -> jinja2.Environment:
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(TEMPLATES)),
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
+    env.filters["ctable"] = ctable
+    return env
+
+
+def render(view: CView) -> dict[str, str]:
+    """The generated files of ``view``: file name -> text."""
+    env = _environment()
+    files = {
+        f"{view.file_base}.h": env.get_template("net.h.j2").render(v=view),
+        f"{view.file_base}.c": env.get_template("net.c.j2").render(v=view),
+    }
+    for name in SUPPORT_FILES:
+        files[name] = (SUPPORT_DIR / name).read_text(encoding="utf-8")
+    return files
+
+
+def generate_c(
+    net: Net,
+    prefix: str | None = None,
+    bounds: Sequence[int | None] | None = None,
+    max_inflight: int | None = None,
+) -> dict[str, str]:
+    """Generate the C files of ``net`` (see :func:`pnl.compiler.cview.build_view`)."""
+    return render(build_view(net, prefix, bounds, max_inflight))
+
+
+def write_c(files: dict[str, str], out_dir: str | os.PathLike[str]) -> list[Path]:
+    """Write ``files`` into ``out_dir`` atomically; returns the paths in name order."""
+    paths = []
+    for name in sorted(files):
+        path = Path(out_dir) / name
+        write_text_atomic(path, files[name])
+        paths.append(path)
+    return paths

@@ -1,0 +1,556 @@
+"""The C view of a net: every name, index table and integer width the templates print.
+
+The Jinja2 templates of :mod:`pnl.compiler.cgen` only lay out text; all the
+arithmetic lives here.  :func:`build_view` turns a :class:`~pnl.ir.Net` into a
+:class:`CView`: C identifiers for places, transitions and hooks (derived from
+qualified names, made unique), the constant tables (arcs in CSR form, the
+per-place list of transitions to re-check, the priority ranking) and the
+smallest unsigned types that hold tokens, weights and indices.
+
+Token width: the largest per-place bound, where a bound is the one ``pnlc
+verify`` proved (passed in as ``bounds``), else the declared capacity; when
+some place has neither, the default :data:`DEFAULT_TOKEN_BITS` is used and the
+generated code reports ``E_OVERFLOW`` instead of wrapping.
+
+>>> from pnl.build import NetBuilder
+>>> b = NetBuilder("pc"); _ = b.place("buf", capacity=2); _ = b.place("a.b", 1)
+>>> _ = b.transition("produce", post={"buf": 1})
+>>> v = build_view(b.build())
+>>> v.prefix, v.places[1].enum, v.token_type, v.token_max
+('pc', 'PC_PLACE_A__B', 'uint16_t', 65535)
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from pnl.diagnostics import Diagnostics
+from pnl.ir import HostRole, Net, Timing, TimingKind
+from pnl.span import NO_SPAN, Span
+
+DEFAULT_TOKEN_BITS = 16
+_IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+_C_KEYWORDS = frozenset(
+    """auto break case char const continue default do double else enum extern float for goto
+    if inline int long register restrict return short signed sizeof static struct switch
+    typedef union unsigned void volatile while bool true false user _Bool""".split()
+)
+
+
+class CViewError(ValueError):
+    """Raised for a net that cannot be expressed in C (with the diagnostics)."""
+
+
+def uint_type(max_value: int) -> str:
+    """The smallest ``uintN_t`` holding ``0..max_value``.
+
+    >>> uint_type(255), uint_type(256), uint_type(70000)
+    ('uint8_t', 'uint16_t', 'uint32_t')
+    """
+    if max_value <= 0xFF:
+        return "uint8_t"
+    if max_value <= 0xFFFF:
+        return "uint16_t"
+    if max_value <= 0xFFFFFFFF:
+        return "uint32_t"
+    return "uint64_t"
+
+
+def uint_max(ctype: str) -> int:
+    return {"uint8_t": 0xFF, "uint16_t": 0xFFFF, "uint32_t": 0xFFFFFFFF}.get(ctype, 2**64 - 1)
+
+
+def c_ident(name: str) -> str:
+    """A C identifier fragment for a qualified name: dots become ``__``.
+
+    >>> c_ident("arm1.motion.X-STEP")
+    'arm1__motion__X_STEP'
+    """
+    out = re.sub(r"[^A-Za-z0-9_]", "_", name.replace(".", "__"))
+    return out if out and not out[0].isdigit() else "_" + out
+
+
+def default_prefix(net_name: str) -> str:
+    """The default C prefix: the net name in snake case.
+
+    >>> default_prefix("ProducerConsumer"), default_prefix("Robot1")
+    ('producer_consumer', 'robot1')
+    """
+    return re.sub(r"(?<=[a-z0-9])(?=[A-Z])", "_", c_ident(net_name)).lower()
+
+
+def comment_text(text: str) -> str:
+    """Text safe inside a C block comment."""
+    return text.replace("*/", "* /").replace("/*", "/ *").replace("\n", " ")
+
+
+def where(span: Span) -> str:
+    """``model.pnl:12`` (the base name keeps generated files machine-independent)."""
+    if span == NO_SPAN or span.line < 1:
+        return "<builtin>"
+    return f"{os.path.basename(span.file)}:{span.line}"
+
+
+def c_string(text: str) -> str:
+    """A C string literal of ``text`` (ASCII escapes only)."""
+    out = ['"']
+    for ch in text:
+        o = ord(ch)
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif 32 <= o < 127 and ch != "?":
+            out.append(ch)
+        else:
+            for byte in ch.encode("utf-8"):
+                out.append(f"\\{byte:03o}")
+    out.append('"')
+    return "".join(out)
+
+
+def c_double(x: float) -> str:
+    """A C double literal that reads back to exactly ``x``."""
+    text = repr(float(x))
+    if "e" not in text and "." not in text and "inf" not in text and "nan" not in text:
+        text += ".0"
+    return text
+
+
+@dataclass(frozen=True, slots=True)
+class CPlace:
+    index: int
+    name: str  # qualified
+    ident: str  # unique C fragment
+    enum: str  # PREFIX_PLACE_X
+    initial: int
+    capacity: int  # 0 = unlimited (the table value)
+    has_capacity: bool
+    host: str  # "none" | "in" | "out"
+    where: str
+    comment: str
+    c_name: str  # the qualified name as a C string literal
+
+
+@dataclass(frozen=True, slots=True)
+class CHostArg:
+    ctype: str
+    text: str  # C literal
+
+
+@dataclass(frozen=True, slots=True)
+class CTransition:
+    index: int
+    name: str
+    ident: str
+    enum: str
+    rank: int
+    priority: int
+    timing_kind: str  # PREFIX_TIMING_...
+    delay: int
+    mean: str  # C double literal
+    low: int
+    high: int
+    guard: str | None  # hook field name
+    guard_args: tuple[CHostArg, ...]
+    action: str | None
+    action_args: tuple[CHostArg, ...]
+    where: str
+    comment: str
+    c_name: str
+
+    @property
+    def guard_call_args(self) -> str:
+        return ", ".join(["h->user"] + [a.text for a in self.guard_args])
+
+    @property
+    def action_call_args(self) -> str:
+        return ", ".join(["h->user"] + [a.text for a in self.action_args])
+
+
+@dataclass(frozen=True, slots=True)
+class CHook:
+    field: str
+    kind: str  # "guard" | "action"
+    params: tuple[str, ...]  # C parameter types after `void *user`
+    users: tuple[str, ...]  # qualified names of the transitions calling it
+
+    @property
+    def signature(self) -> str:
+        ret = "bool" if self.kind == "guard" else "void"
+        params = ", ".join(["void *user"] + [f"{t} a{i}" for i, t in enumerate(self.params)])
+        return f"{ret} (*{self.field})({params})"
+
+
+@dataclass(frozen=True, slots=True)
+class Csr:
+    """A compressed sparse row table: row ``i`` is ``items[start[i]:start[i+1]]``."""
+
+    start: tuple[int, ...]
+    items: tuple[int, ...]
+    weights: tuple[int, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class CArcTable:
+    """One arc kind as printed: ``items``/``weights`` padded to at least one entry."""
+
+    name: str
+    start: tuple[int, ...]
+    items: tuple[int, ...]
+    weights: tuple[int, ...]
+
+    @property
+    def len(self) -> int:
+        return len(self.items)
+
+
+def _padded(xs: Sequence[int]) -> tuple[int, ...]:
+    return tuple(xs) if xs else (0,)
+
+
+@dataclass(frozen=True)
+class CView:
+    """Everything the templates print, already computed (tables as lists of numbers)."""
+
+    net_name: str
+    prefix: str
+    upper: str
+    file_base: str
+    source: str
+    places: tuple[CPlace, ...]
+    transitions: tuple[CTransition, ...]
+    hooks: tuple[CHook, ...]
+    arc_tables: tuple[CArcTable, ...]  # pre, post, inhibit, read
+    post_consumed: tuple[int, ...]  # per post arc: pre weight of the same transition there
+    dep_start: tuple[int, ...]
+    dep: tuple[int, ...]  # per place: transitions whose enabling depends on it
+    initial: tuple[int, ...]
+    cap: tuple[int, ...]
+    has_cap: tuple[int, ...]
+    host: tuple[int, ...]  # 0 none, 1 in, 2 out
+    rank: tuple[int, ...]
+    by_rank: tuple[int, ...]
+    prio_by_rank: tuple[int, ...]
+    kind: tuple[int, ...]  # 0 immediate, 1 fixed, 2 exponential, 3 uniform
+    delay: tuple[int, ...]
+    mean: tuple[str, ...]
+    low: tuple[int, ...]
+    high: tuple[int, ...]
+    has_guard: tuple[int, ...]
+    token_type: str
+    token_max: int
+    token_bits_source: str  # how the width was chosen
+    weight_type: str
+    place_ix_type: str
+    trans_ix_type: str
+    arc_ix_type: str
+    dep_ix_type: str
+    max_inflight: int
+    inflight_ix_type: str
+    bitmap_words: int
+    summary_words: int
+    any_capacity: bool
+    any_timed: bool
+    any_exponential: bool
+    any_uniform: bool
+    any_guard: bool
+    any_action: bool
+
+    @property
+    def n_places(self) -> int:
+        return len(self.places)
+
+    @property
+    def n_transitions(self) -> int:
+        return len(self.transitions)
+
+    @property
+    def np1(self) -> int:
+        """Length of per-place arrays (C has no empty arrays)."""
+        return max(1, len(self.places))
+
+    @property
+    def nt1(self) -> int:
+        return max(1, len(self.transitions))
+
+    @property
+    def post_len(self) -> int:
+        return len(self.post_consumed)
+
+    @property
+    def dep_len(self) -> int:
+        return len(self.dep)
+
+
+def _csr(rows: Sequence[Sequence[tuple[int, int]]]) -> Csr:
+    start = [0]
+    items: list[int] = []
+    weights: list[int] = []
+    for row in rows:
+        for p, w in row:
+            items.append(p)
+            weights.append(w)
+        start.append(len(items))
+    return Csr(tuple(start), tuple(items), tuple(weights))
+
+
+def _unique(names: Sequence[str], taken: set[str]) -> list[str]:
+    """Upper-cased C fragments, made unique by an index suffix (deterministic)."""
+    out: list[str] = []
+    seen: dict[str, int] = {}
+    for n in names:
+        seen[c_ident(n).upper()] = seen.get(c_ident(n).upper(), 0) + 1
+    for i, n in enumerate(names):
+        base = c_ident(n).upper()
+        ident = base if seen[base] == 1 and base not in taken else f"{base}_{i}"
+        while ident in taken:
+            ident += "_"
+        taken.add(ident)
+        out.append(ident)
+    return out
+
+
+def _timing_fields(t: Timing) -> tuple[str, int, float, int, int]:
+    if t.kind is TimingKind.IMMEDIATE:
+        return "IMMEDIATE", 0, 0.0, 0, 0
+    if t.kind is TimingKind.FIXED:
+        return "FIXED", t.delay, 0.0, 0, 0
+    if t.kind is TimingKind.EXPONENTIAL:
+        return "EXPONENTIAL", t.delay, t.mean, 0, 0
+    return "UNIFORM", 0, 0.0, t.low, t.high
+
+
+def _host_args(
+    args: tuple[int | str, ...], span: Span, diags: Diagnostics, what: str
+) -> tuple[CHostArg, ...]:
+    out = []
+    for a in args:
+        if isinstance(a, str):
+            out.append(CHostArg("const char *", c_string(a)))
+        elif -(2**31) <= a < 2**31:
+            out.append(CHostArg("int32_t", f"{a}" if a != -(2**31) else "INT32_MIN"))
+        else:
+            diags.error(span, f"{what}: argument {a} does not fit the C hook type int32_t")
+            out.append(CHostArg("int32_t", "0"))
+    return tuple(out)
+
+
+def _widths(net: Net, bounds: Sequence[int | None] | None) -> tuple[int, str]:
+    per_place: list[int | None] = []
+    source = "declared capacities"
+    for p in net.places:
+        b = bounds[p.index] if bounds is not None else None
+        if b is not None:
+            source = "bounds proved by pnlc verify"
+        cap = p.capacity
+        known = [x for x in (b, cap) if x is not None]
+        per_place.append(min(known) if known else None)
+    if not per_place:
+        return 1, "empty net"
+    if any(b is None for b in per_place):
+        return 2**DEFAULT_TOKEN_BITS - 1, (
+            f"default {DEFAULT_TOKEN_BITS}-bit (some place has no proved bound or capacity)"
+        )
+    top = max(max(b for b in per_place if b is not None), 1)
+    return top, source
+
+
+def build_view(
+    net: Net,
+    prefix: str | None = None,
+    bounds: Sequence[int | None] | None = None,
+    max_inflight: int | None = None,
+    file_base: str | None = None,
+) -> CView:
+    """The C view of ``net``; ``prefix`` defaults to the net name in lower case.
+
+    ``bounds[p]`` (optional) is a proved upper bound on place ``p``'s tokens.
+    ``max_inflight`` is the size of the table of timed firings in progress
+    (default: the number of timed transitions times 4, at least 1).
+    ``file_base`` names the files (``<file_base>.h``), default the prefix.
+    Raises :class:`~pnl.diagnostics.PnlError` when the net cannot be expressed.
+    """
+    diags = Diagnostics()
+    pfx = prefix if prefix is not None else default_prefix(net.name)
+    if not _IDENT.match(pfx) or pfx in _C_KEYWORDS:
+        diags.error(net.origin, f"the C prefix {pfx!r} is not a valid C identifier")
+        diags.raise_if_errors()
+    upper = pfx.upper()
+    top, width_source = _widths(net, bounds)
+    token_type = uint_type(top)
+    token_max = uint_max(token_type)
+    for p in net.places:
+        if p.initial > token_max:
+            diags.error(p.origin, f"initial marking {p.initial} of {p.name} exceeds {token_type}")
+    max_w = 1
+    for t in net.transitions:
+        for arcs in (t.pre, t.post, t.inhibit, t.read):
+            for _, w in arcs:
+                max_w = max(max_w, w)
+    weight_type = uint_type(max_w)
+    if max_w > token_max:
+        weight_type = uint_type(max_w)
+    ptaken: set[str] = set()
+    pids = _unique([p.name for p in net.places], ptaken)
+    places = tuple(
+        CPlace(
+            p.index,
+            p.name,
+            pids[p.index],
+            f"{upper}_PLACE_{pids[p.index]}",
+            p.initial,
+            p.capacity if p.capacity is not None else 0,
+            p.capacity is not None,
+            p.host.value,
+            where(p.origin),
+            comment_text(
+                f"{p.name} ({where(p.origin)})"
+                + (f", capacity {p.capacity}" if p.capacity is not None else "")
+                + ("" if p.host is HostRole.NONE else f", host {p.host.value}")
+            ),
+            c_string(p.name),
+        )
+        for p in net.places
+    )
+    order = sorted(net.transitions, key=lambda t: (-t.priority, t.index))
+    rank = {t.index: r for r, t in enumerate(order)}
+    ttaken: set[str] = set()
+    tids = _unique([t.name for t in net.transitions], ttaken)
+    hooks: dict[str, tuple[str, tuple[str, ...], list[str], Span]] = {}
+    transitions = []
+    for t in net.transitions:
+        kind, delay, mean, low, high = _timing_fields(t.timing)
+        calls: dict[str, tuple[str | None, tuple[CHostArg, ...]]] = {}
+        for role, call in (("guard", t.guard), ("action", t.action)):
+            if call is None:
+                calls[role] = (None, ())
+                continue
+            field = c_ident(call.name)
+            if not _IDENT.match(field) or field in _C_KEYWORDS:
+                diags.error(t.origin, f"host {role} name {call.name!r} is not a C identifier")
+            args = _host_args(call.args, t.origin, diags, f"{role} {call.name}")
+            params = tuple(a.ctype for a in args)
+            if field in hooks:
+                prev_role, prev_params, users, prev_span = hooks[field]
+                if prev_role != role:
+                    diags.error(
+                        t.origin,
+                        f"host call {call.name!r} is used as a {role} here and as a "
+                        f"{prev_role} at {prev_span}; C hooks need distinct names",
+                    )
+                elif prev_params != params:
+                    diags.error(
+                        t.origin,
+                        f"host {role} {call.name!r} is called with ({', '.join(params)}) here "
+                        f"and with ({', '.join(prev_params)}) at {prev_span}",
+                    )
+                users.append(t.name)
+            else:
+                hooks[field] = (role, params, [t.name], t.origin)
+            calls[role] = (field, args)
+        if kind == "EXPONENTIAL" and not (math.isfinite(mean) and mean >= 0):
+            diags.error(t.origin, f"exponential mean {mean} of {t.name} is not finite")
+        transitions.append(
+            CTransition(
+                t.index,
+                t.name,
+                tids[t.index],
+                f"{upper}_TRANS_{tids[t.index]}",
+                rank[t.index],
+                t.priority,
+                f"{upper}_TIMING_{kind}",
+                delay,
+                c_double(mean),
+                low,
+                high,
+                calls["guard"][0],
+                calls["guard"][1],
+                calls["action"][0],
+                calls["action"][1],
+                where(t.origin),
+                comment_text(f"{t.name} ({where(t.origin)}): {t.timing}, priority {t.priority}"),
+                c_string(t.name),
+            )
+        )
+    diags.raise_if_errors()
+    hook_list = tuple(
+        CHook(field, role, params, tuple(users))
+        for field, (role, params, users, _span) in sorted(hooks.items())
+    )
+    deps_rows: list[list[tuple[int, int]]] = [[] for _ in net.places]
+    for t in net.transitions:
+        touched = {p for p, _ in t.pre} | {p for p, _ in t.read} | {p for p, _ in t.inhibit}
+        touched |= {p for p, _ in t.post if net.places[p].capacity is not None}
+        for p in sorted(touched):
+            deps_rows[p].append((t.index, 0))
+    timed = [t for t in net.transitions if not t.timing.is_immediate]
+    if max_inflight is not None and not 1 <= max_inflight <= 0xFFFF:
+        diags.error(net.origin, f"max_inflight {max_inflight} must be in 1 .. 65535")
+        diags.raise_if_errors()
+    inflight = max_inflight if max_inflight is not None else max(1, 4 * len(timed))
+    nt = len(net.transitions)
+    words = max(1, (nt + 31) // 32)
+    csrs = {
+        "pre": _csr([t.pre for t in net.transitions]),
+        "post": _csr([t.post for t in net.transitions]),
+        "inhibit": _csr([t.inhibit for t in net.transitions]),
+        "read": _csr([t.read for t in net.transitions]),
+    }
+    arc_tables = tuple(
+        CArcTable(name, c.start, _padded(c.items), _padded(c.weights)) for name, c in csrs.items()
+    )
+    consumed = []
+    for t in net.transitions:
+        pre = dict(t.pre)
+        consumed.extend(pre.get(p, 0) for p, _ in t.post)
+    deps = _csr(deps_rows)
+    longest = max(len(c.items) for c in csrs.values())
+    kinds = {"IMMEDIATE": 0, "FIXED": 1, "EXPONENTIAL": 2, "UNIFORM": 3}
+    return CView(
+        net_name=net.name,
+        prefix=pfx,
+        upper=upper,
+        file_base=file_base if file_base is not None else pfx,
+        source=where(net.origin),
+        places=places,
+        transitions=tuple(transitions),
+        hooks=hook_list,
+        arc_tables=arc_tables,
+        post_consumed=_padded(consumed),
+        dep_start=deps.start,
+        dep=_padded(deps.items),
+        initial=_padded([p.initial for p in net.places]),
+        cap=_padded([p.capacity or 0 for p in net.places]),
+        has_cap=_padded([int(p.capacity is not None) for p in net.places]),
+        host=_padded([{"none": 0, "in": 1, "out": 2}[p.host.value] for p in net.places]),
+        rank=_padded([rank[i] for i in range(nt)]),
+        by_rank=_padded([t.index for t in order]),
+        prio_by_rank=_padded([t.priority for t in order]),
+        kind=_padded([kinds[_timing_fields(t.timing)[0]] for t in net.transitions]),
+        delay=_padded([t.delay for t in transitions]),
+        mean=tuple(t.mean for t in transitions) or ("0.0",),
+        low=_padded([t.low for t in transitions]),
+        high=_padded([t.high for t in transitions]),
+        has_guard=_padded([int(t.guard is not None) for t in net.transitions]),
+        token_type=token_type,
+        token_max=token_max,
+        token_bits_source=width_source,
+        weight_type=weight_type,
+        place_ix_type=uint_type(max(len(net.places) - 1, 0)),
+        trans_ix_type=uint_type(max(nt, 1)),
+        arc_ix_type=uint_type(max(longest, 1)),
+        dep_ix_type=uint_type(max(len(deps.items), 1)),
+        max_inflight=inflight,
+        inflight_ix_type=uint_type(inflight),
+        bitmap_words=words,
+        summary_words=max(1, (words + 31) // 32),
+        any_capacity=any(p.capacity is not None for p in net.places),
+        any_timed=bool(timed),
+        any_exponential=any(t.timing.kind is TimingKind.EXPONENTIAL for t in timed),
+        any_uniform=any(t.timing.kind is TimingKind.UNIFORM for t in timed),
+        any_guard=any(t.guard is not None for t in net.transitions),
+        any_action=any(t.action is not None for t in net.transitions),
+    )

@@ -1,0 +1,142 @@
+"""The compiled IR as JSON: what ``pnlc compile --target runtime`` writes.
+
+The file holds one flat :class:`~pnl.ir.Net` (places, transitions with their
+arcs, timing, priorities, host calls, properties, finals, instances and every
+``origin`` span), so that the interpreted runtime can run a model without the
+parser: :func:`pnl.runtime.irjson_load.load_net_json` reads it back into an
+equal ``Net``.  The text is deterministic: the same net gives the same bytes.
+
+Format (``"format": "pnl-ir"``, ``"version": 1``): spans are
+``[file, line, col, end_line, end_col]``; arcs are ``[[place_index, weight], ...]``;
+timing is ``{"kind": "fixed", "delay": 3}`` etc.; host calls are
+``{"name": "step_x", "args": [1]}``; predicates are tagged trees
+``{"cmp": [[p, coef], ...], "op": "<=", "const": 1}``, ``{"and": [...]}``,
+``{"or": [...]}``, ``{"not": ...}``, ``{"bool": true}``.
+
+>>> from pnl.build import NetBuilder
+>>> b = NetBuilder("n"); _ = b.place("A", 1); _ = b.transition("T", pre={"A": 1})
+>>> '"format": "pnl-ir"' in net_to_json(b.build())
+True
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+from pnl.ir import (
+    And,
+    BoolConst,
+    Compare,
+    HostCall,
+    Net,
+    Not,
+    Or,
+    Predicate,
+    Timing,
+    TimingKind,
+)
+from pnl.span import Span
+
+FORMAT = "pnl-ir"
+VERSION = 1
+
+
+def _span(s: Span) -> list[Any]:
+    return [s.file, s.line, s.col, s.end_line, s.end_col]
+
+
+def _arcs(arcs: tuple[tuple[int, int], ...]) -> list[list[int]]:
+    return [[p, w] for p, w in arcs]
+
+
+def _timing(t: Timing) -> dict[str, Any]:
+    if t.kind is TimingKind.IMMEDIATE:
+        return {"kind": "immediate"}
+    if t.kind is TimingKind.FIXED:
+        return {"kind": "fixed", "delay": t.delay}
+    if t.kind is TimingKind.EXPONENTIAL:
+        return {"kind": "exponential", "delay": t.delay, "mean": t.mean}
+    return {"kind": "uniform", "low": t.low, "high": t.high}
+
+
+def _call(c: HostCall | None) -> dict[str, Any] | None:
+    if c is None:
+        return None
+    return {"name": c.name, "args": list(c.args)}
+
+
+def predicate_to_json(p: Predicate) -> dict[str, Any]:
+    """The tagged-tree form of a marking predicate."""
+    if isinstance(p, Compare):
+        return {"cmp": [[q, c] for q, c in p.terms], "op": p.op, "const": p.const}
+    if isinstance(p, BoolConst):
+        return {"bool": p.value}
+    if isinstance(p, And):
+        return {"and": [predicate_to_json(i) for i in p.items]}
+    if isinstance(p, Or):
+        return {"or": [predicate_to_json(i) for i in p.items]}
+    if isinstance(p, Not):
+        return {"not": predicate_to_json(p.item)}
+    raise TypeError(f"not a predicate: {p!r}")
+
+
+def net_to_dict(net: Net) -> dict[str, Any]:
+    """The JSON-ready dictionary of ``net``."""
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "name": net.name,
+        "origin": _span(net.origin),
+        "places": [
+            {
+                "name": p.name,
+                "path": list(p.path),
+                "local": p.local,
+                "initial": p.initial,
+                "capacity": p.capacity,
+                "host": p.host.value,
+                "origin": _span(p.origin),
+            }
+            for p in net.places
+        ],
+        "transitions": [
+            {
+                "name": t.name,
+                "path": list(t.path),
+                "local": t.local,
+                "pre": _arcs(t.pre),
+                "post": _arcs(t.post),
+                "inhibit": _arcs(t.inhibit),
+                "read": _arcs(t.read),
+                "timing": _timing(t.timing),
+                "priority": t.priority,
+                "guard": _call(t.guard),
+                "action": _call(t.action),
+                "origin": _span(t.origin),
+            }
+            for t in net.transitions
+        ],
+        "properties": [
+            {
+                "name": pr.name,
+                "kind": pr.kind.value,
+                "predicate": None if pr.predicate is None else predicate_to_json(pr.predicate),
+                "origin": _span(pr.origin),
+            }
+            for pr in net.properties
+        ],
+        "finals": [
+            {"name": f.name, "predicate": predicate_to_json(f.predicate), "origin": _span(f.origin)}
+            for f in net.finals
+        ],
+        "instances": [
+            {"path": list(i.path), "subnet": i.subnet, "origin": _span(i.origin)}
+            for i in net.instances
+        ],
+    }
+
+
+def net_to_json(net: Net) -> str:
+    """The compiled-IR JSON text of ``net`` (deterministic, newline-terminated)."""
+    return json.dumps(net_to_dict(net), indent=1, ensure_ascii=False) + "\n"

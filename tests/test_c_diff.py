@@ -1,0 +1,172 @@
+"""Differential tests: the generated C and the interpreter give identical traces.
+
+Every model in ``models/`` and random nets (Hypothesis) are run by the
+interpreter (:class:`pnl.runtime.simulator.Simulator`) and by the generated C
+with its generated driver, for the same seed, policy, limits and host input
+schedule; the JSON Lines traces must be byte-identical.
+"""
+
+from __future__ import annotations
+
+import difflib
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from test_c_harness import ROOT, c_program, need, run_c, run_py
+
+import pnl
+from pnl.build import NetBuilder
+from pnl.ir import HostCall, HostRole, Net, Timing, TimingKind
+
+MODELS = sorted((ROOT / "models").rglob("*.pnl"))
+
+
+def assert_same(py: list[str], c: list[str]) -> None:
+    if py != c:
+        diff = "\n".join(list(difflib.unified_diff(py, c, "python", "c", lineterm=""))[:40])
+        raise AssertionError(f"traces differ:\n{diff}")
+
+
+def _load(path: Path) -> Net:
+    try:
+        return pnl.load(str(path))
+    except pnl.PnlError as err:  # a model of another issue that does not load (yet)
+        pytest.skip(f"{path.name} does not load: {err}")
+
+
+@pytest.mark.parametrize("path", MODELS, ids=[str(p.relative_to(ROOT)) for p in MODELS])
+def test_models_match_interpreter(path: Path) -> None:
+    need("gcc")
+    net = _load(path)
+    exe = c_program(net)
+    for seed in (0, 1, 7):
+        for policy in ("order", "random"):
+            assert_same(
+                run_py(net, seed, policy, until=400, max_firings=400),
+                run_c(exe, seed, policy, until=400, max_firings=400),
+            )
+
+
+def test_host_schedule_matches() -> None:
+    """Injects and takes at given times, guards and inject-in-action all agree."""
+    b = NetBuilder("hosted")
+    b.place("IN", host=HostRole.INPUT)
+    b.place("OUT", host=HostRole.OUTPUT)
+    b.place("BUSY", initial=1)
+    b.place("FEED", host=HostRole.INPUT)
+    b.transition(
+        "WORK",
+        pre={"IN": 1, "BUSY": 1},
+        post={"OUT": 1, "BUSY": 1},
+        timing=Timing(TimingKind.EXPONENTIAL, delay=2, mean=1.5),
+        action=HostCall("note", (3,)),
+    )
+    b.transition("SKIP", pre={"IN": 1}, post={"OUT": 2}, guard=HostCall("even", (1,)), priority=1)
+    b.transition(
+        "EAT",
+        pre={"FEED": 1},
+        post={"BUSY": 1},
+        inhibit={"BUSY": 2},
+        timing=Timing(TimingKind.UNIFORM, low=1, high=4),
+    )
+    net = b.build()
+    schedule = [
+        (0, "inject", 0, 2),
+        (3, "inject", 0, 1),
+        (5, "take", 1, 2),
+        (9, "inject", 0, 4),
+        (12, "take", 1, 10),
+        (20, "inject", 3, 1),
+    ]
+    exe = c_program(net, schedule)
+    for seed in range(4):
+        for policy in ("order", "random"):
+            assert_same(
+                run_py(net, seed, policy, 100, 200, schedule), run_c(exe, seed, policy, 100, 200)
+            )
+
+
+def test_zeno_reported_alike() -> None:
+    b = NetBuilder("zeno")
+    b.place("A", initial=1)
+    b.transition("LOOP", pre={"A": 1}, post={"A": 1})
+    net = b.build()
+    py = run_py(net, max_firings=10**6)
+    c = run_c(c_program(net), max_firings=10**6)
+    assert py[-1].startswith('{"event":"error"') and "zeno" in py[-1]
+    assert len(py) == 100_002  # begin + 100000 firings + error
+    assert_same(py, c)
+
+
+# ---------------------------------------------------------------- random nets
+
+
+@st.composite
+def random_nets(draw: st.DrawFn) -> tuple[Net, list[tuple[int, str, int, int]]]:
+    n_p = draw(st.integers(1, 6))
+    n_t = draw(st.integers(1, 7))
+    b = NetBuilder("rnd")
+    hosts = []
+    for i in range(n_p):
+        role = draw(st.sampled_from([HostRole.NONE] * 4 + [HostRole.INPUT, HostRole.OUTPUT]))
+        cap = None if role is HostRole.INPUT else draw(st.one_of(st.none(), st.integers(1, 4)))
+        initial = draw(st.integers(0, 3 if cap is None else min(cap, 3)))
+        b.place(f"s{i // 3}.P{i}", initial=initial, capacity=cap, host=role)
+        hosts.append(role)
+    names = [p.name for p in b.places]
+    inputs = [i for i, r in enumerate(hosts) if r is HostRole.INPUT]
+    arcs = st.dictionaries(st.sampled_from(names), st.integers(1, 3), max_size=3)
+    for j in range(n_t):
+        kind = draw(st.sampled_from(list(TimingKind)))
+        timing = {
+            TimingKind.IMMEDIATE: Timing(TimingKind.IMMEDIATE),
+            TimingKind.FIXED: Timing(TimingKind.FIXED, delay=draw(st.integers(0, 5))),
+            TimingKind.EXPONENTIAL: Timing(
+                TimingKind.EXPONENTIAL,
+                delay=draw(st.integers(0, 3)),
+                mean=draw(st.sampled_from([0.0, 0.5, 1.0, 2.5, 7.25])),
+            ),
+            TimingKind.UNIFORM: Timing(
+                TimingKind.UNIFORM,
+                low=(lo := draw(st.integers(0, 3))),
+                high=lo + draw(st.integers(0, 3)),
+            ),
+        }[kind]
+        guard = HostCall("g", (draw(st.integers(0, 1)),)) if draw(st.integers(0, 3)) == 0 else None
+        action = None
+        if inputs and draw(st.integers(0, 3)) == 0:
+            action = HostCall("feed", (draw(st.sampled_from(inputs)),))
+        b.transition(
+            f"s{j % 2}.T{j}",
+            pre=draw(arcs),
+            post=draw(arcs),
+            inhibit=draw(arcs) if draw(st.booleans()) else None,
+            read=draw(arcs) if draw(st.booleans()) else None,
+            timing=timing,
+            priority=draw(st.integers(0, 2)),
+            guard=guard,
+            action=action,
+        )
+    schedule: list[tuple[int, str, int, int]] = []
+    t = 0
+    for _ in range(draw(st.integers(0, 4))):
+        t += draw(st.integers(0, 6))
+        place = draw(st.integers(0, n_p - 1))
+        if hosts[place] is HostRole.INPUT:
+            schedule.append((t, "inject", place, draw(st.integers(1, 3))))
+        elif hosts[place] is HostRole.OUTPUT:
+            schedule.append((t, "take", place, draw(st.integers(1, 3))))
+    return b.build(), schedule
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_nets(), st.integers(0, 2**64 - 1), st.sampled_from(["order", "random"]))
+def test_random_nets_match_interpreter(
+    case: tuple[Net, list[tuple[int, str, int, int]]], seed: int, policy: str
+) -> None:
+    need("gcc")
+    net, schedule = case
+    exe = c_program(net, schedule)
+    assert_same(run_py(net, seed, policy, 60, 150, schedule), run_c(exe, seed, policy, 60, 150))
