@@ -14,8 +14,10 @@ followed by a re-check of exactly the transitions whose enabling can change:
 The *readers* of a place are the transitions with a pre, read or inhibitor
 arc on it, or a post arc when it has a capacity.  A re-check sets
 ``en[u]`` to the enabling rule of :func:`pnl.firing.is_enabled` (guards not
-included) and maintains the simulator's candidate structure: a heap of ranks
-(``mode="heap"``, policy ``order`` without guards) or a set (``mode="set"``).
+included) and keeps ``cands``, the sorted list of the *ranks* of the enabled
+transitions (rank = position in the order (priority descending, index
+ascending)): ``cands[0]`` is the transition policy ``order`` picks, and one
+priority level is a contiguous slice of ``cands``.
 
 The code is generated once per net as Python source with the place indices
 and weights as literals and compiled with :func:`exec`; a transition with
@@ -28,17 +30,17 @@ them, so the generated code stays linear in the size of the net.
 1
 >>> b.transition("T", pre={"A": 1}, post={"B": 1})
 0
->>> k = Kernels(b.build(), mode="set")
->>> k.m, k.en, k.enset
-([1, 0], [True], {0})
+>>> k = Kernels(b.build())
+>>> k.m, k.en, k.cands
+([1, 0], [True], [0])
 >>> k.fire[0]()
->>> k.m, k.en, k.enset
-([0, 1], [False], set())
+>>> k.m, k.en, k.cands
+([0, 1], [False], [])
 """
 
 from __future__ import annotations
 
-import heapq
+import bisect
 from collections.abc import Callable, Sequence
 
 from pnl.ir import Net
@@ -49,18 +51,13 @@ _INLINE_LIMIT = 24  # a transition re-checking more readers than this calls shar
 class Kernels:
     """The marking, pending vector, enabled flags and the generated update functions."""
 
-    def __init__(self, net: Net, mode: str, rank: Sequence[int] | None = None) -> None:
-        if mode not in ("heap", "set"):
-            raise ValueError(f"mode must be 'heap' or 'set', not {mode!r}")
+    def __init__(self, net: Net, rank: Sequence[int] | None = None) -> None:
         n_p, n_t = len(net.places), len(net.transitions)
-        self.mode = mode
         self.rank = list(rank) if rank is not None else list(range(n_t))
         self.m: list[int] = [p.initial for p in net.places]
         self.pd: list[int] = [0] * n_p  # pending, maintained on capacity-bounded places only
         self.en: list[bool] = [False] * n_t
-        self.inheap: list[bool] = [False] * n_t
-        self.heap: list[int] = []
-        self.enset: set[int] = set()
+        self.cands: list[int] = []  # mode "list": sorted ranks of the enabled transitions
         caps = [p.capacity for p in net.places]
         readers: list[set[int]] = [set() for _ in range(n_p)]
         for t in net.transitions:
@@ -72,11 +69,11 @@ class Kernels:
         conds = [_condition(net, u, caps) for u in range(n_t)]
 
         src: list[str] = [
-            "def _make(m, pd, en, inheap, heap, push, enset_add, enset_discard):",
+            "def _make(m, pd, en, cands, insort, bisect_left):",
         ]
         for u in range(n_t):
             src.append(f"    def k{u}():")
-            src.extend(_recheck(u, conds[u], mode, self.rank[u], "        "))
+            src.extend(_recheck(u, conds[u], self.rank[u], "        "))
         for t in net.transitions:
             ti = t.index
             capped = [(p, w) for p, w in t.post if caps[p] is not None]
@@ -85,18 +82,18 @@ class Kernels:
             cap_readers = sorted(set().union(*(readers[p] for p, _ in capped)))
             src.append(f"    def c{ti}():")
             src.extend(f"        m[{p}] -= {w}" for p, w in t.pre)
-            src.extend(_rechecks(pre_readers, conds, mode, self.rank))
+            src.extend(_rechecks(pre_readers, conds, self.rank))
             src.append(f"    def p{ti}():")
             src.extend(f"        m[{p}] += {w}" for p, w in t.post)
-            src.extend(_rechecks(post_readers, conds, mode, self.rank))
+            src.extend(_rechecks(post_readers, conds, self.rank))
             src.append(f"    def f{ti}():")
             src.extend(f"        pd[{p}] -= {w}" for p, w in capped)
             src.extend(f"        m[{p}] += {w}" for p, w in t.post)
-            src.extend(_rechecks(post_readers, conds, mode, self.rank))
+            src.extend(_rechecks(post_readers, conds, self.rank))
             if capped:
                 src.append(f"    def q{ti}():")
                 src.extend(f"        pd[{p}] += {w}" for p, w in capped)
-                src.extend(_rechecks(cap_readers, conds, mode, self.rank))
+                src.extend(_rechecks(cap_readers, conds, self.rank))
             src.append(f"    def i{ti}():")
             delta: dict[int, int] = {}
             for p, w in t.pre:
@@ -106,7 +103,7 @@ class Kernels:
             src.extend(f"        m[{p}] += {d}" for p, d in sorted(delta.items()) if d)
             changed = [p for p, d in delta.items() if d]
             both = sorted(set().union(*(readers[p] for p in changed)))
-            src.extend(_rechecks(both, conds, mode, self.rank))
+            src.extend(_rechecks(both, conds, self.rank))
         src.append("    return (")
         for letter in "kcpfi":
             src.append("        [" + ", ".join(f"{letter}{t}" for t in range(n_t)) + "],")
@@ -128,11 +125,9 @@ class Kernels:
             self.m,
             self.pd,
             self.en,
-            self.inheap,
-            self.heap,
-            heapq.heappush,
-            self.enset.add,
-            self.enset.discard,
+            self.cands,
+            bisect.insort,
+            bisect.bisect_left,
         )
         self.check: list[Callable[[], None]] = k
         self.consume: list[Callable[[], None]] = c
@@ -160,33 +155,24 @@ def _condition(net: Net, ti: int, caps: Sequence[int | None]) -> str:
     return " and ".join(parts) if parts else "True"
 
 
-def _recheck(u: int, cond: str, mode: str, rank: int, ind: str) -> list[str]:
-    if mode == "heap":
-        return [
-            f"{ind}if {cond}:",
-            f"{ind}    en[{u}] = True",
-            f"{ind}    if not inheap[{u}]:",
-            f"{ind}        inheap[{u}] = True",
-            f"{ind}        push(heap, {rank})",
-            f"{ind}else:",
-            f"{ind}    en[{u}] = False",
-        ]
+def _recheck(u: int, cond: str, rank: int, ind: str) -> list[str]:
     return [
         f"{ind}if {cond}:",
-        f"{ind}    en[{u}] = True",
-        f"{ind}    enset_add({u})",
-        f"{ind}else:",
+        f"{ind}    if not en[{u}]:",
+        f"{ind}        en[{u}] = True",
+        f"{ind}        insort(cands, {rank})",
+        f"{ind}elif en[{u}]:",
         f"{ind}    en[{u}] = False",
-        f"{ind}    enset_discard({u})",
+        f"{ind}    del cands[bisect_left(cands, {rank})]",
     ]
 
 
-def _rechecks(us: Sequence[int], conds: Sequence[str], mode: str, rank: Sequence[int]) -> list[str]:
+def _rechecks(us: Sequence[int], conds: Sequence[str], rank: Sequence[int]) -> list[str]:
     if len(us) > _INLINE_LIMIT:
         return [f"        k{u}()" for u in us]
     out: list[str] = []
     for u in us:
-        out.extend(_recheck(u, conds[u], mode, rank[u], "        "))
+        out.extend(_recheck(u, conds[u], rank[u], "        "))
     return out
 
 

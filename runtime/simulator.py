@@ -24,6 +24,7 @@ size of the net.
 
 from __future__ import annotations
 
+import bisect
 import heapq
 import math
 from collections.abc import Sequence
@@ -41,7 +42,7 @@ POLICIES = ("order", "random")
 DEFAULT_MAX_FIRINGS_PER_INSTANT = 100_000
 MAX_TIME = 1 << 62  # finish times above this are an error (C uses int64_t)
 
-_IMM, _FIXED, _EXP, _UNI = 0, 1, 2, 3
+_IMM, _FIXED, _EXP, _UNI, _SINGLE = 0, 1, 2, 3, 4  # _SINGLE: zero time, no action
 _KIND_CODE = {
     TimingKind.IMMEDIATE: _IMM,
     TimingKind.FIXED: _FIXED,
@@ -125,7 +126,13 @@ class Simulator:
         self._prio = [t.priority for t in net.transitions]
         self._guarded = any(t.guard is not None for t in net.transitions)
         self._fast = policy == "order" and not self._guarded
-        self._k = Kernels(net, "heap" if self._fast else "set", rank)
+        self._k = Kernels(net, rank)
+        # for each rank, the first rank of the next lower priority level
+        level_end = [n_t] * n_t
+        for r in range(n_t - 2, -1, -1):
+            same = self._prio[order[r]] == self._prio[order[r + 1]]
+            level_end[r] = level_end[r + 1] if same else r + 1
+        self._level_end = level_end
         self._m = self._k.m
         readers: list[set[int]] = [set() for _ in range(n_p)]
         for t in net.transitions:
@@ -136,8 +143,12 @@ class Simulator:
                     readers[p].add(t.index)
         self._readers = [tuple(sorted(r)) for r in readers]
         self._kind = [_KIND_CODE[t.timing.kind] for t in net.transitions]
+        self._delay = [t.timing.delay for t in net.transitions]
+        self._mean = [t.timing.mean for t in net.transitions]
+        self._low = [t.timing.low for t in net.transitions]
+        self._high = [t.timing.high for t in net.transitions]
         self._has_action = [t.action is not None for t in net.transitions]
-        self._single = [
+        single = [
             t.action is None
             and (
                 t.timing.kind is TimingKind.IMMEDIATE
@@ -145,15 +156,17 @@ class Simulator:
             )
             for t in net.transitions
         ]
+        for i, one in enumerate(single):
+            if one:
+                self._kind[i] = _SINGLE
         self._consumed_rec = [self._arc_record(t.pre) for t in net.transitions]
         self._produced_rec = [self._arc_record(t.post) for t in net.transitions]
 
         self.now = 0
         self.firings = 0  # total starts since construction (= the next seq)
         self._fired = [0] * n_t
-        self._completed = [0] * n_t
         self._start_sum = [0] * n_t  # sum of start times, for the time averages
-        self._done_sum = [0] * n_t  # sum of completion times
+        self._finish_sum = [0] * n_t  # sum of (planned) finish times, set at the start
         self._host_sum = [0] * n_p  # sum of time * delta of host edits
         # in-flight firings: a calendar of finish time -> [(seq, t), ...] in start order,
         # and a heap of the distinct finish times; (finish, seq) order is bucket order
@@ -203,6 +216,12 @@ class Simulator:
         """Firings per transition, time-averaged tokens per place, throughput."""
         now = self.now
         m = self._m
+        completed = list(self._fired)
+        done_sum = list(self._finish_sum)
+        for finish, bucket in self._cal.items():  # firings in flight have not completed
+            for _, t in bucket:
+                completed[t] -= 1
+                done_sum[t] -= finish
         if now > 0:
             # integral of m[p] over [0, now] = m[p] * now - sum(time * delta) over its changes
             acc = list(self._host_sum)
@@ -210,7 +229,7 @@ class Simulator:
                 for p, w in t.pre:
                     acc[p] -= w * self._start_sum[t.index]
                 for p, w in t.post:
-                    acc[p] += w * self._done_sum[t.index]
+                    acc[p] += w * done_sum[t.index]
             mean = tuple((m[p] * now - acc[p]) / now for p in range(len(m)))
         else:
             mean = tuple(float(v) for v in m)
@@ -220,7 +239,7 @@ class Simulator:
             transitions=tuple(self._tnames),
             places=tuple(self._names),
             firings=tuple(self._fired),
-            completions=tuple(self._completed),
+            completions=tuple(completed),
             mean_tokens=mean,
             final_marking=tuple(m),
         )
@@ -337,7 +356,7 @@ class Simulator:
             return "max_firings"
         stop = stop_at if stop_at is not None else -1
         k = self._k
-        heap, en, inheap, by_rank = k.heap, k.en, k.inheap, self._by_rank
+        cands, by_rank = k.cands, self._by_rank
         consume, produce, finish, fire, promise = (
             k.consume,
             k.produce,
@@ -345,8 +364,9 @@ class Simulator:
             k.fire,
             k.promise,
         )
-        single, kind, has_action = self._single, self._kind, self._has_action
-        fired, completed, ssum, dsum = self._fired, self._completed, self._start_sum, self._done_sum
+        kind, has_action = self._kind, self._has_action
+        fired, ssum, fsum = self._fired, self._start_sum, self._finish_sum
+        delay, mean, low, high = self._delay, self._mean, self._low, self._high
         transitions = self.net.transitions
         cal, times = self._cal, self._times
         heappop, heappush = heapq.heappop, heapq.heappush
@@ -364,8 +384,6 @@ class Simulator:
                     while times and times[0] <= now:
                         for seq, t in cal.pop(heappop(times)):
                             finish[t]()
-                            completed[t] += 1
-                            dsum[t] += now
                             if trace is not None:
                                 trace.write(
                                     {
@@ -380,14 +398,7 @@ class Simulator:
                         # 2. the selection loop
                         while True:
                             if fast:
-                                t = -1
-                                while heap:
-                                    t = by_rank[heap[0]]
-                                    if en[t]:
-                                        break
-                                    heappop(heap)
-                                    inheap[t] = False
-                                    t = -1
+                                t = by_rank[cands[0]] if cands else -1
                             else:
                                 self.firings = firings
                                 t = self._select_general()
@@ -405,30 +416,29 @@ class Simulator:
                             firings += 1
                             fired[t] += 1
                             ssum[t] += now
-                            if single[t]:
+                            kd = kind[t]
+                            if kd == _SINGLE:
                                 fire[t]()
                                 d = 0
                             else:
                                 consume[t]()
-                                tr = transitions[t]
                                 if has_action[t]:
+                                    tr = transitions[t]
                                     assert host is not None and tr.action is not None
                                     self.firings = firings
                                     host.action(tr.action, tr)
-                                kd = kind[t]
-                                if kd == _IMM:
-                                    d = 0
-                                elif kd == _FIXED:
-                                    d = tr.timing.delay
+                                if kd == _FIXED:
+                                    d = delay[t]
                                 elif kd == _EXP:
-                                    d = tr.timing.delay + rng.exponential_ticks(tr.timing.mean)
+                                    d = delay[t] + rng.exponential_ticks(mean[t])
+                                elif kd == _UNI:
+                                    d = rng.uniform_int(low[t], high[t])
                                 else:
-                                    d = rng.uniform_int(tr.timing.low, tr.timing.high)
+                                    d = 0
                                 if d == 0:
                                     produce[t]()
                             if d == 0:
-                                completed[t] += 1
-                                dsum[t] += now
+                                fsum[t] += now
                                 if trace is not None:
                                     trace.write(
                                         {
@@ -442,6 +452,7 @@ class Simulator:
                                     )
                             else:
                                 fin = now + d
+                                fsum[t] += fin
                                 if fin > MAX_TIME:
                                     raise SimulationError(
                                         f"transition {tnames[t]}: finish time {fin} overflows "
@@ -512,22 +523,28 @@ class Simulator:
 
     def _select_general(self) -> int:
         """Selection with guards and/or policy ``random`` (section 2, step 2.2)."""
-        enset = self._k.enset
-        if not enset:
+        cands = self._k.cands
+        if not cands:
             return -1
-        ordered = sorted(enset, key=self._rank.__getitem__)
+        by_rank = self._by_rank
+        if not self._guarded:  # policy random: the tied level is a slice of `cands`
+            first = cands[0]
+            count = bisect.bisect_left(cands, self._level_end[first])
+            if count == 1:
+                return by_rank[first]
+            return by_rank[cands[self.rng.below(count)]]
         host = self.host
+        assert host is not None
         transitions = self.net.transitions
-        prio = self._prio
         order = self.policy == "order"
         tied: list[int] = []
-        top = 0
-        for t in ordered:
-            if tied and prio[t] != top:
+        end = -1
+        for r in list(cands):  # a copy: guards are pure, but be safe
+            if tied and r >= end:
                 break
+            t = by_rank[r]
             tr = transitions[t]
             if tr.guard is not None:
-                assert host is not None
                 self._in_guard = True
                 try:
                     ok = host.guard(tr.guard, tr)
@@ -538,7 +555,7 @@ class Simulator:
             if order:
                 return t
             if not tied:
-                top = prio[t]
+                end = self._level_end[r]
             tied.append(t)
         if not tied:
             return -1

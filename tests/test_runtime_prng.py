@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+
 from pnl.runtime.prng import MASK64, Prng, splitmix64_stream
 
 VECTORS = {
