@@ -67,6 +67,7 @@ class CompiledNet:
     cap_val: tuple[IntArray, ...]
     move: npt.NDArray[np.bool_]
     sure: npt.NDArray[np.bool_]
+    bounds: tuple[int, ...] | None = None  # proven bounds of every place (exact packing)
 
     @property
     def n_transitions(self) -> int:
@@ -87,8 +88,13 @@ def compile_net(
     uncapped: Collection[int] = (),
     move: Sequence[bool] | None = None,
     sure: Sequence[bool] | None = None,
+    bounds: Sequence[int | None] | None = None,
 ) -> CompiledNet:
-    """Compile ``net`` (its arcs and capacities; timing, guards and priorities are ignored)."""
+    """Compile ``net`` (its arcs and capacities; timing, guards and priorities are ignored).
+
+    ``bounds`` are *proven* upper bounds of the places (e.g. from P-invariants); when every
+    place has one and they fit in 63 bits, markings are keyed by exact bit packing.
+    """
     n_p, n_t = len(net.places), len(net.transitions)
     delta = np.zeros((n_t, n_p), dtype=np.int64)
     need_i, need_v, inh_i, inh_v, cap_i, cap_v = [], [], [], [], [], []
@@ -128,6 +134,9 @@ def compile_net(
         cap_val=tuple(cap_v),
         move=np.array(move if move is not None else [True] * n_t, dtype=bool),
         sure=np.array(sure if sure is not None else [True] * n_t, dtype=bool),
+        bounds=tuple(int(b) for b in bounds)  # type: ignore[arg-type]
+        if bounds is not None and all(b is not None for b in bounds)
+        else None,
     )
 
 
@@ -273,7 +282,17 @@ class VectorExplorer:
         rng = np.random.default_rng(self.seed)
         coef = rng.integers(1, 2**63, size=n_p, dtype=np.uint64) * np.uint64(2) + np.uint64(1)
 
+        packed = False
+        if net.bounds is not None:
+            widths = [max(1, int(b).bit_length()) for b in net.bounds]
+            if sum(widths) <= 63:
+                packed = True
+                shifts = np.cumsum([0] + widths[:-1]).astype(np.int64)
+                weights = np.left_shift(np.int64(1), shifts).astype(np.int64)
+
         def keys_of(rows: IntArray) -> npt.NDArray[np.uint64]:
+            if packed:  # exact: every value fits its field (proven bounds)
+                return (rows @ weights).astype(np.uint64)
             if n_p == 0:
                 return np.zeros(rows.shape[0], dtype=np.uint64)
             with np.errstate(over="ignore"):
@@ -301,12 +320,14 @@ class VectorExplorer:
         max_states = budget.max_states
         single = [len(ix) == 1 for ix in net.need_idx]
         tdtype = np.int32
+        # bound the candidate arrays (chunk x enabled x places x 8 bytes) to a few MB
+        chunk = max(256, min(self.chunk, 4_000_000 // max(1, n_p * n_t)))
 
         while lo < store.n:
             if budget.timeout is not None and time.monotonic() - t0 > budget.timeout:
                 complete, reason = False, f"timeout after {budget.timeout:g} s"
                 break
-            hi = min(lo + self.chunk, layer_end)
+            hi = min(lo + chunk, layer_end)
             frontier = store.rows(lo, hi)
             nf = hi - lo
             succ_rows: list[IntArray] = []
@@ -353,7 +374,7 @@ class VectorExplorer:
                 dst = np.empty(keys.size, dtype=np.int32)
                 if found.any():
                     fidx = vidx[posc[found]]
-                    if not np.array_equal(store.take(fidx), cand[found]):
+                    if not packed and not np.array_equal(store.take(fidx), cand[found]):
                         raise HashCollision("collision with a stored marking")
                     dst[found] = fidx
                 newm = ~found
@@ -366,7 +387,7 @@ class VectorExplorer:
                     first[1:] = sk[1:] != sk[:-1]
                     group = np.cumsum(first) - 1  # group id in sorted order
                     heads = order[first]  # candidate position of each group's first member
-                    if not np.array_equal(nc[order], nc[heads[group]]):
+                    if not packed and not np.array_equal(nc[order], nc[heads[group]]):
                         raise HashCollision("collision inside a frontier chunk")
                     # number the groups by first appearance, for a deterministic BFS order
                     appear = np.argsort(heads, kind="stable")

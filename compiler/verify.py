@@ -193,13 +193,14 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
     n_model = a.n_model_places
     move = [a.is_net_move(t) for t in range(len(a.net.transitions))]
     sure = [move[t] and t not in a.guarded for t in range(len(move))]
-    cn = compile_net(a.net, a.uncapped, move, sure)
-
     inv_t = options.invariant_timeout
     if options.timeout is not None:
         inv_t = min(inv_t, options.timeout * 0.1)
     inv = invariants(a.net, timeout=inv_t)
     structural = inv.structural_bounds(a.net)
+    cn = compile_net(
+        a.net, a.uncapped, move, sure, [structural.get(p) for p in range(len(a.net.places))]
+    )
     places_to_bound = [p for p in range(len(a.net.places)) if p not in a.host_places]
     cov: Coverability | None = None
     if any(p not in structural for p in places_to_bound):
