@@ -109,4 +109,5 @@ def generate_driver(
     """The text of ``<prefix>_driver.c`` for ``net`` (use with :func:`generate_c`'s files)."""
     view = build_view(net, prefix, None, max_inflight)
     d = driver_view(net, view, schedule)
-    return _environment().get_template("driver.c.j2").render(v=view, d=d)
+    text: str = _environment().get_template("driver.c.j2").render(v=view, d=d)
+    return text

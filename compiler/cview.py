@@ -482,10 +482,10 @@ def build_view(
     )
     deps_rows: list[list[tuple[int, int]]] = [[] for _ in net.places]
     for t in net.transitions:
-        touched = {p for p, _ in t.pre} | {p for p, _ in t.read} | {p for p, _ in t.inhibit}
-        touched |= {p for p, _ in t.post if net.places[p].capacity is not None}
-        for p in sorted(touched):
-            deps_rows[p].append((t.index, 0))
+        touched = {q for q, _ in t.pre} | {q for q, _ in t.read} | {q for q, _ in t.inhibit}
+        touched |= {q for q, _ in t.post if net.places[q].capacity is not None}
+        for q in sorted(touched):
+            deps_rows[q].append((t.index, 0))
     timed = [t for t in net.transitions if not t.timing.is_immediate]
     if max_inflight is not None and not 1 <= max_inflight <= 0xFFFF:
         diags.error(net.origin, f"max_inflight {max_inflight} must be in 1 .. 65535")
@@ -502,10 +502,10 @@ def build_view(
     arc_tables = tuple(
         CArcTable(name, c.start, _padded(c.items), _padded(c.weights)) for name, c in csrs.items()
     )
-    consumed = []
+    consumed: list[int] = []
     for t in net.transitions:
         pre = dict(t.pre)
-        consumed.extend(pre.get(p, 0) for p, _ in t.post)
+        consumed.extend(pre.get(q, 0) for q, _ in t.post)
     deps = _csr(deps_rows)
     longest = max(len(c.items) for c in csrs.values())
     kinds = {"IMMEDIATE": 0, "FIXED": 1, "EXPONENTIAL": 2, "UNIFORM": 3}

@@ -1,0 +1,189 @@
+"""The generated C is production-grade: strict warnings, C++ header, no heap, no writable
+globals, sanitizers, cppcheck.
+
+The nets compiled here are the small models of ``models/`` plus the dual-arm robots
+(when they load), so every template branch (capacities, guards, actions, random
+timings, host places) is exercised.
+"""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import pytest
+from test_c_harness import ROOT, STRICT, build, c_program, need, run_c
+
+import pnl
+from pnl.compiler.cgen import generate_c
+from pnl.ir import Net
+
+NETS = [
+    "models/producer_consumer.pnl",
+    "models/pcb_assembly.pnl",
+    "models/philosophers.pnl",
+    "models/dual_arm/robot3.pnl",
+]
+SUPPRESSIONS = ROOT / "runtime" / "c" / "cppcheck-suppressions.txt"
+
+
+def _net(rel: str) -> Net:
+    path = ROOT / rel
+    if not path.exists():
+        pytest.skip(f"{rel} is absent")
+    return pnl.load(str(path))
+
+
+def _write(files: dict[str, str], d: Path) -> Path:
+    d.mkdir(parents=True, exist_ok=True)
+    for name, text in files.items():
+        (d / name).write_text(text)
+    return d
+
+
+def _compile_obj(cc: str, src: Path, obj: Path, flags: list[str]) -> None:
+    res = subprocess.run(
+        [cc, *STRICT, *flags, "-c", str(src), "-o", str(obj)], capture_output=True, text=True
+    )
+    assert res.returncode == 0, res.stderr
+
+
+@pytest.mark.parametrize("rel", NETS)
+@pytest.mark.parametrize("cc", ["gcc", "clang"])
+def test_warning_free_at_O0_and_O2(rel: str, cc: str, tmp_path: Path) -> None:
+    need(cc)
+    files = generate_c(_net(rel))
+    d = _write(files, tmp_path)
+    src = next(d / n for n in files if n.endswith(".c"))
+    for opt in ("-O0", "-O2"):
+        _compile_obj(cc, src, tmp_path / f"x{opt}.o", [opt])
+
+
+@pytest.mark.parametrize("rel", NETS[:2] + NETS[3:])
+def test_header_compiles_as_cpp(rel: str, tmp_path: Path) -> None:
+    need("g++")
+    files = generate_c(_net(rel))
+    d = _write(files, tmp_path)
+    header = next(n for n in files if n.endswith(".h") and n != "pnl_prng.h")
+    (d / "use.cpp").write_text(f'#include "{header}"\nint main() {{ return 0; }}\n')
+    res = subprocess.run(
+        [
+            "g++",
+            "-std=c++11",
+            "-Wall",
+            "-Wextra",
+            "-Wpedantic",
+            "-Werror",
+            "-I",
+            str(d),
+            "-c",
+            str(d / "use.cpp"),
+            "-o",
+            str(d / "use.o"),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert res.returncode == 0, res.stderr
+
+
+@pytest.mark.parametrize("rel", NETS)
+def test_no_heap_and_no_writable_globals(rel: str, tmp_path: Path) -> None:
+    need("gcc")
+    need("nm")
+    need("size")
+    files = generate_c(_net(rel))
+    d = _write(files, tmp_path)
+    src = next(d / n for n in files if n.endswith(".c"))
+    obj = tmp_path / "net.o"
+    # -fno-pic: as firmware is built; pointer tables then sit in .rodata, not .data.rel.ro
+    _compile_obj("gcc", src, obj, ["-O2", "-fno-pic"])
+    undefined = subprocess.run(["nm", "-u", str(obj)], capture_output=True, text=True).stdout
+    for sym in ("malloc", "calloc", "realloc", "free"):
+        assert sym not in undefined.split(), f"{sym} is used: {undefined}"
+    sections = subprocess.run(["size", "-A", str(obj)], capture_output=True, text=True).stdout
+    writable = {}
+    for line in sections.splitlines():
+        parts = line.split()
+        if len(parts) >= 2 and parts[0].startswith((".data", ".bss")) and parts[1].isdigit():
+            writable[parts[0]] = int(parts[1])
+    assert all(v == 0 for v in writable.values()), sections
+
+
+def test_sanitizers_clean_over_a_long_random_run() -> None:
+    need("gcc")
+    net = _net("models/philosophers.pnl")
+    exe = c_program(
+        net,
+        flags=(
+            "-O1",
+            "-g",
+            "-fsanitize=address,undefined",
+            "-fno-sanitize-recover=all",
+            "-fno-omit-frame-pointer",
+        ),
+    )
+    for policy in ("random", "order"):
+        lines = run_c(exe, seed=11, policy=policy, until=10**9, max_firings=200_000)
+        assert lines[-1].startswith('{"time":') and '"event":"stop"' in lines[-1], lines[-3:]
+    robot = _net("models/dual_arm/robot3.pnl")
+    exe = c_program(
+        robot, flags=("-O1", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all")
+    )
+    lines = run_c(exe, seed=3, policy="random", until=10**9, max_firings=100_000)
+    assert '"event":"stop"' in lines[-1] or '"event":"error"' in lines[-1]
+
+
+@pytest.mark.parametrize("rel", NETS)
+def test_cppcheck_clean(rel: str, tmp_path: Path) -> None:
+    need("cppcheck")
+    files = generate_c(_net(rel))
+    d = _write(files, tmp_path)
+    src = next(d / n for n in files if n.endswith(".c"))
+    res = subprocess.run(
+        [
+            "cppcheck",
+            "--enable=warning,style,performance,portability",
+            "--std=c99",
+            "--error-exitcode=1",
+            "--inline-suppr",
+            f"--suppressions-list={SUPPRESSIONS}",
+            "-q",
+            f"-I{d}",
+            str(src),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert res.returncode == 0, res.stderr + res.stdout
+
+
+def test_o2_build_gives_the_same_trace_as_o0() -> None:
+    need("gcc")
+    net = _net("models/pcb_assembly.pnl")
+    fast = c_program(net, flags=("-O2",))
+    slow = c_program(net, flags=("-O0",))
+    for seed in (0, 5):
+        assert run_c(fast, seed, "random", 500, 500) == run_c(slow, seed, "random", 500, 500)
+
+
+def test_two_nets_link_into_one_program(tmp_path: Path) -> None:
+    """Several generated nets (and instances) live in one program: no clashing symbols."""
+    need("gcc")
+    a = generate_c(_net("models/producer_consumer.pnl"))
+    b = generate_c(_net("models/philosophers.pnl"))
+    main = """
+#include "producer_consumer.h"
+#include "philosophers.h"
+int main(void) {
+    producer_consumer_t p1, p2; philosophers_t q;
+    if (producer_consumer_init(&p1, NULL, 1U, PRODUCER_CONSUMER_POLICY_ORDER) != 0) return 1;
+    if (producer_consumer_init(&p2, NULL, 2U, PRODUCER_CONSUMER_POLICY_ORDER) != 0) return 1;
+    if (philosophers_init(&q, NULL, 3U, PHILOSOPHERS_POLICY_RANDOM) != 0) return 1;
+    if (producer_consumer_step(&p1, 10U) < 0 || philosophers_step(&q, 0U) < 0) return 2;
+    if (producer_consumer_now(&p2) != 0U || producer_consumer_now(&p1) != 10U) return 3;
+    return 0;
+}
+"""
+    exe = build({**a, **b}, main)
+    assert subprocess.run([str(exe)]).returncode == 0

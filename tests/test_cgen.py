@@ -1,0 +1,232 @@
+"""The C generator and the compiled-IR target: view, determinism, golden files, CLI.
+
+Golden files live in ``tests/golden/c/<model>/``; regenerate them with
+``PNL_UPDATE_GOLDEN=1 pytest tests/test_cgen.py`` after an intended change.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+from test_c_harness import ROOT
+
+import pnl
+from pnl.build import NetBuilder
+from pnl.cli import main
+from pnl.compiler.cgen import generate_c
+from pnl.compiler.cview import build_view, c_string, uint_type
+from pnl.compiler.irjson import net_to_json
+from pnl.ir import HostCall, HostRole, Timing, TimingKind
+from pnl.runtime.irjson_load import load_net_json, loads_net_json
+from pnl.runtime.simulator import Simulator
+from pnl.runtime.trace import MemoryTrace
+
+GOLDEN = ROOT / "tests" / "golden" / "c"
+GOLDEN_MODELS = ["producer_consumer", "mutex_inhibitor"]
+MODELS = sorted((ROOT / "models").rglob("*.pnl"))
+
+
+# ---------------------------------------------------------------- the view
+
+
+def test_names_are_unique_c_identifiers() -> None:
+    b = NetBuilder("Names")
+    b.place("a.b")
+    b.place("a__b")  # collides with a.b once dots become "__"
+    b.place("x")
+    b.place("X")  # collides in upper case
+    b.transition("go-now", pre={"x": 1})
+    v = build_view(b.build())
+    enums = [p.enum for p in v.places]
+    assert len(set(enums)) == 4
+    assert all(e.replace("_", "").isalnum() for e in enums)
+    assert v.transitions[0].enum == "NAMES_TRANS_GO_NOW"
+
+
+def test_widths_follow_bounds_then_capacities_then_default() -> None:
+    b = NetBuilder("w")
+    b.place("A", 1, capacity=3)
+    b.place("B")
+    b.transition("T", pre={"A": 1}, post={"B": 300})
+    net = b.build()
+    assert build_view(net).token_type == "uint16_t"  # B has no bound: default
+    assert build_view(net, bounds=[1, 300]).token_type == "uint16_t"
+    assert build_view(net, bounds=[1, 200]).token_type == "uint8_t"
+    assert build_view(net, bounds=[1, 70000]).token_type == "uint32_t"
+    assert build_view(net).weight_type == "uint16_t"
+    assert uint_type(255) == "uint8_t"
+
+
+def test_hook_misuse_is_a_diagnostic() -> None:
+    b = NetBuilder("h")
+    b.place("A", 1)
+    b.transition("T", pre={"A": 1}, guard=HostCall("f", (1,)))
+    b.transition("U", pre={"A": 1}, action=HostCall("f", (1,)))
+    with pytest.raises(pnl.PnlError, match="used as a action here and as a guard"):
+        build_view(b.build())
+    b = NetBuilder("h")
+    b.place("A", 1)
+    b.transition("T", pre={"A": 1}, action=HostCall("f", (1,)))
+    b.transition("U", pre={"A": 1}, action=HostCall("f", ("x", 2)))
+    with pytest.raises(pnl.PnlError, match="is called with"):
+        build_view(b.build())
+
+
+def test_string_arguments_and_bad_prefix() -> None:
+    b = NetBuilder("s")
+    b.place("A", 1)
+    b.transition("T", pre={"A": 1}, action=HostCall("say", ('he said "hi"?',)))
+    v = build_view(b.build())
+    assert v.hooks[0].signature == "void (*say)(void *user, const char * a0)"
+    assert v.transitions[0].action_call_args == 'h->user, "he said \\"hi\\"\\077"'
+    assert c_string("a\nb") == '"a\\012b"'
+    with pytest.raises(pnl.PnlError, match="not a valid C identifier"):
+        build_view(b.build(), prefix="int")
+
+
+def test_every_place_and_transition_has_its_source_line() -> None:
+    net = pnl.load(str(ROOT / "models" / "producer_consumer.pnl"))
+    files = generate_c(net)
+    c = files["producer_consumer.c"]
+    h = files["producer_consumer.h"]
+    for p in net.places:
+        assert f"{p.name} (producer_consumer.pnl:{p.origin.line}" in h
+        assert f"{p.name} (producer_consumer.pnl:{p.origin.line}" in c
+    for t in net.transitions:
+        assert f"{t.name} (producer_consumer.pnl:{t.origin.line})" in h
+
+
+# ---------------------------------------------------------------- determinism, goldens
+
+
+def test_generation_is_deterministic(tmp_path: Path) -> None:
+    path = ROOT / "models" / "pcb_assembly.pnl"
+    a = generate_c(pnl.load(str(path)))
+    cwd = os.getcwd()
+    try:
+        os.chdir(path.parent)  # another spelling of the path must not matter
+        b = generate_c(pnl.load(path.name))
+    finally:
+        os.chdir(cwd)
+    assert a == b
+    for text in a.values():
+        assert "/work" not in text and str(ROOT) not in text
+
+
+@pytest.mark.parametrize("model", GOLDEN_MODELS)
+def test_golden_files(model: str) -> None:
+    net = pnl.load(str(ROOT / "models" / f"{model}.pnl"))
+    files = {n: t for n, t in generate_c(net).items() if n != "pnl_prng.h"}
+    d = GOLDEN / model
+    if os.environ.get("PNL_UPDATE_GOLDEN"):
+        d.mkdir(parents=True, exist_ok=True)
+        for name, text in files.items():
+            (d / name).write_text(text)
+    for name, text in files.items():
+        golden = d / name
+        assert golden.exists(), f"missing golden {golden}; run with PNL_UPDATE_GOLDEN=1"
+        assert text == golden.read_text(), f"{name} differs from {golden}"
+
+
+# ---------------------------------------------------------------- compiled IR
+
+
+@pytest.mark.parametrize("path", MODELS, ids=[p.name for p in MODELS])
+def test_compiled_ir_round_trips_and_runs_alike(path: Path, tmp_path: Path) -> None:
+    try:
+        net = pnl.load(str(path))
+    except pnl.PnlError as err:
+        pytest.skip(f"does not load: {err}")
+    out = tmp_path / "net.json"
+    assert main(["compile", str(path), "--target", "runtime", "-o", str(out)]) == 0
+    back = load_net_json(out)
+    assert back == net
+    assert net_to_json(back) == out.read_text()
+    if not net.has_host:
+        traces = []
+        for n in (net, back):
+            tr = MemoryTrace()
+            Simulator(n, seed=3, policy="random", trace=tr).run(until=200, max_firings=300)
+            traces.append(tr.records)
+        assert traces[0] == traces[1]
+
+
+def test_compiled_ir_errors_are_diagnostics(tmp_path: Path) -> None:
+    with pytest.raises(pnl.PnlError, match="invalid JSON"):
+        loads_net_json("{", "x.json")
+    with pytest.raises(pnl.PnlError, match="not a compiled pnl IR"):
+        loads_net_json('{"format": "other"}', "x.json")
+    bad = {
+        "format": "pnl-ir",
+        "version": 1,
+        "name": "n",
+        "places": [{"name": "A"}],
+        "transitions": [{"name": "T", "pre": [[5, 1]]}],
+    }
+    with pytest.raises(pnl.PnlError, match="place index 5"):
+        loads_net_json(json.dumps(bad), "x.json")
+    with pytest.raises(pnl.PnlError, match="cannot read"):
+        load_net_json(tmp_path / "missing.json")
+
+
+def test_compiled_ir_keeps_everything() -> None:
+    b = NetBuilder("all")
+    b.place("a.IN", host=HostRole.INPUT, capacity=2)
+    b.place("OUT", 1, host=HostRole.OUTPUT)
+    b.transition(
+        "x.T",
+        pre={"a.IN": 1},
+        post={"OUT": 2},
+        inhibit={"OUT": 5},
+        read={"a.IN": 1},
+        timing=Timing(TimingKind.EXPONENTIAL, 2, 0.1 + 0.2),
+        priority=-3,
+        guard=HostCall("g", (1, "s")),
+        action=HostCall("a"),
+    )
+    b.transition("U", timing=Timing(TimingKind.UNIFORM, low=1, high=9))
+    net = b.build()
+    assert loads_net_json(net_to_json(net)) == net
+
+
+# ---------------------------------------------------------------- CLI
+
+
+def test_cli_compile_c(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    model = str(ROOT / "models" / "producer_consumer.pnl")
+    assert main(["compile", model, "-o", str(tmp_path / "a"), "--driver"]) == 0
+    names = sorted(p.name for p in (tmp_path / "a").iterdir())
+    assert names == [
+        "pnl_prng.h",
+        "producer_consumer.c",
+        "producer_consumer.h",
+        "producer_consumer_driver.c",
+    ]
+    assert main(["compile", model, "-o", str(tmp_path / "b"), "--prefix", "pc"]) == 0
+    h = (tmp_path / "b" / "pc.h").read_text()
+    assert "int pc_init(pc_t *net" in h and "PC_PLACE_BUFFER" in h
+    assert "uint8_t pc_tokens_t" in h  # bounds proved by pnlc verify: at most 6 tokens
+    assert main(["compile", model, "-o", str(tmp_path / "c"), "--widths", "declared"]) == 0
+    assert (
+        "uint16_t producer_consumer_tokens_t"
+        in (tmp_path / "c" / "producer_consumer.h").read_text()
+    )
+    assert "wrote" in capsys.readouterr().out
+
+
+def test_cli_compile_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    model = str(ROOT / "models" / "producer_consumer.pnl")
+    assert main(["compile", str(tmp_path / "nope.pnl")]) == 2
+    assert main(["compile", model, "--prefix", "9lives", "-o", str(tmp_path)]) == 2
+    (tmp_path / "file").write_text("x")
+    assert main(["compile", model, "-o", str(tmp_path / "file")]) == 2
+    assert main(["compile", model, "--max-inflight", "0", "-o", str(tmp_path)]) == 2
+    with pytest.raises(SystemExit) as exc:
+        main(["compile", model, "--target", "fortran"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "not a valid C identifier" in err and "is not a directory" in err
+    assert "Traceback" not in err
