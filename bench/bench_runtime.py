@@ -15,7 +15,9 @@ Both sides run the same nets in the same process:
   enabled transitions, which scans every transition at each step.
 
 The ratio column is pnl firings/s divided by pm4py firings/s for the same N.
-Each figure is the best of ``--repeat`` runs of ``--firings`` firings.
+Each figure is the best of ``--repeat`` runs of ``--firings`` firings, timed
+with ``time.process_time`` (CPU time of this process: steadier than wall time
+on a shared machine; both sides are timed the same way).
 """
 
 from __future__ import annotations
@@ -91,9 +93,9 @@ def bench_pnl(net: Net, firings: int, policy: str, repeat: int) -> float:
     best = 0.0
     for _ in range(repeat):
         sim = Simulator(net, seed=1, policy=policy, max_firings_per_instant=firings + 1)
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         result = sim.run(max_firings=firings)
-        dt = time.perf_counter() - t0
+        dt = time.process_time() - t0
         if result.firings != firings:
             raise SystemExit(f"pnl run stopped early: {result}")
         best = max(best, firings / dt)
@@ -101,6 +103,7 @@ def bench_pnl(net: Net, firings: int, policy: str, repeat: int) -> float:
 
 
 def bench_pm4py(net: Net, firings: int, repeat: int) -> float:
+    sys._pm4py_welcome_shown = True  # type: ignore[attr-defined]  # no banner in the table
     from pm4py.objects.petri_net import semantics
     from pm4py.objects.petri_net.importer.variants import pnml as pnml_importer
 
@@ -113,14 +116,14 @@ def bench_pm4py(net: Net, firings: int, repeat: int) -> float:
     for _ in range(repeat):
         rng = random.Random(0)
         m = im
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         for _ in range(firings):
             enabled = semantics.enabled_transitions(pn, m)
             if not enabled:
                 raise SystemExit("pm4py: dead marking")
             t = rng.choice(list(enabled))
             m = semantics.execute(t, pn, m)
-        dt = time.perf_counter() - t0
+        dt = time.process_time() - t0
         best = max(best, firings / dt)
     return best
 

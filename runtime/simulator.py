@@ -356,7 +356,9 @@ class Simulator:
             return "max_firings"
         stop = stop_at if stop_at is not None else -1
         k = self._k
-        cands, by_rank = k.cands, self._by_rank
+        cands, by_rank, level_end = k.cands, self._by_rank, self._level_end
+        plain_random = self.policy == "random" and not self._guarded
+        below, bisect_left = self.rng.below, bisect.bisect_left
         consume, produce, finish, fire, promise = (
             k.consume,
             k.produce,
@@ -399,6 +401,15 @@ class Simulator:
                         while True:
                             if fast:
                                 t = by_rank[cands[0]] if cands else -1
+                            elif plain_random:
+                                if cands:
+                                    r = cands[0]
+                                    count = bisect_left(cands, level_end[r])
+                                    if count > 1:
+                                        r = cands[below(count)]
+                                    t = by_rank[r]
+                                else:
+                                    t = -1
                             else:
                                 self.firings = firings
                                 t = self._select_general()
