@@ -451,6 +451,8 @@ def build_view(
             else:
                 hooks[field] = (role, params, [t.name], t.origin)
             calls[role] = (field, args)
+        if max(delay, high) >= 2**31 or min(delay, low) < 0 or high < low:
+            diags.error(t.origin, f"the timing of {t.name} ({t.timing}) is outside 0 .. 2^31-1")
         if kind == "EXPONENTIAL" and not (math.isfinite(mean) and mean >= 0):
             diags.error(t.origin, f"exponential mean {mean} of {t.name} is not finite")
         transitions.append(

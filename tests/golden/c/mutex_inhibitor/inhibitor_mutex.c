@@ -495,6 +495,7 @@ int inhibitor_mutex_init(inhibitor_mutex_t *net, const inhibitor_mutex_hooks_t *
     net->fresh = 1U;
     net->host_changed = 0U;
     net->policy = (uint8_t)policy;
+    net->calling = (uint8_t)INHIBITOR_MUTEX_NO_TRANSITION;
     net->magic = INHIBITOR_MUTEX_MAGIC;
     inhibitor_mutex_refresh(net);
     return INHIBITOR_MUTEX_OK;
@@ -678,6 +679,23 @@ inhibitor_mutex_tick_t inhibitor_mutex_now(const inhibitor_mutex_t *net)
 uint32_t inhibitor_mutex_firings(const inhibitor_mutex_t *net)
 {
     return net == NULL ? 0U : net->seq;
+}
+
+inhibitor_mutex_transition_t inhibitor_mutex_calling(const inhibitor_mutex_t *net)
+{
+    if (net == NULL || net->magic != INHIBITOR_MUTEX_MAGIC) {
+        return INHIBITOR_MUTEX_N_TRANSITIONS;
+    }
+    return (inhibitor_mutex_transition_t)net->calling;
+}
+
+uint32_t inhibitor_mutex_min_duration(inhibitor_mutex_transition_t transition)
+{
+    const uint32_t t = (uint32_t)transition;
+    if (t >= 6U) {
+        return 0U;
+    }
+    return inhibitor_mutex_delay[t];
 }
 
 const char *inhibitor_mutex_place_name(inhibitor_mutex_place_t place)

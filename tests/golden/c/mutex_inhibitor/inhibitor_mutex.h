@@ -142,6 +142,7 @@ typedef struct inhibitor_mutex {
     uint64_t prng[4];
     const inhibitor_mutex_hooks_t *hooks;
     uint32_t magic;       /* set by init */
+    uint8_t calling; /* the transition whose hook runs, else N_TRANSITIONS */
     int8_t fault;         /* sticky status of a failed step */
     uint8_t busy;         /* 1 inside step, 2 inside a guard */
     uint8_t fresh;        /* the instant at `now` still has to be (re)processed */
@@ -188,6 +189,13 @@ inhibitor_mutex_tick_t inhibitor_mutex_now(const inhibitor_mutex_t *net);
 
 /* How many firings started since init (the next start's sequence number). */
 uint32_t inhibitor_mutex_firings(const inhibitor_mutex_t *net);
+
+/* Inside a guard or action: the transition it is called for (else INHIBITOR_MUTEX_N_TRANSITIONS),
+ * so one hook can serve several transitions. */
+inhibitor_mutex_transition_t inhibitor_mutex_calling(const inhibitor_mutex_t *net);
+
+/* The shortest duration of `transition` in ticks (its delay; `low` of a uniform). */
+uint32_t inhibitor_mutex_min_duration(inhibitor_mutex_transition_t transition);
 
 /* Qualified names, for logs (NULL for an unknown index). */
 const char *inhibitor_mutex_place_name(inhibitor_mutex_place_t place);

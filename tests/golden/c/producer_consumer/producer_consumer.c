@@ -503,6 +503,7 @@ int producer_consumer_init(producer_consumer_t *net, const producer_consumer_hoo
     net->fresh = 1U;
     net->host_changed = 0U;
     net->policy = (uint8_t)policy;
+    net->calling = (uint8_t)PRODUCER_CONSUMER_NO_TRANSITION;
     net->magic = PRODUCER_CONSUMER_MAGIC;
     producer_consumer_refresh(net);
     return PRODUCER_CONSUMER_OK;
@@ -686,6 +687,23 @@ producer_consumer_tick_t producer_consumer_now(const producer_consumer_t *net)
 uint32_t producer_consumer_firings(const producer_consumer_t *net)
 {
     return net == NULL ? 0U : net->seq;
+}
+
+producer_consumer_transition_t producer_consumer_calling(const producer_consumer_t *net)
+{
+    if (net == NULL || net->magic != PRODUCER_CONSUMER_MAGIC) {
+        return PRODUCER_CONSUMER_N_TRANSITIONS;
+    }
+    return (producer_consumer_transition_t)net->calling;
+}
+
+uint32_t producer_consumer_min_duration(producer_consumer_transition_t transition)
+{
+    const uint32_t t = (uint32_t)transition;
+    if (t >= 2U) {
+        return 0U;
+    }
+    return producer_consumer_delay[t];
 }
 
 const char *producer_consumer_place_name(producer_consumer_place_t place)

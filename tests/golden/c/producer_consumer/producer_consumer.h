@@ -137,6 +137,7 @@ typedef struct producer_consumer {
     uint64_t prng[4];
     const producer_consumer_hooks_t *hooks;
     uint32_t magic;       /* set by init */
+    uint8_t calling; /* the transition whose hook runs, else N_TRANSITIONS */
     int8_t fault;         /* sticky status of a failed step */
     uint8_t busy;         /* 1 inside step, 2 inside a guard */
     uint8_t fresh;        /* the instant at `now` still has to be (re)processed */
@@ -183,6 +184,13 @@ producer_consumer_tick_t producer_consumer_now(const producer_consumer_t *net);
 
 /* How many firings started since init (the next start's sequence number). */
 uint32_t producer_consumer_firings(const producer_consumer_t *net);
+
+/* Inside a guard or action: the transition it is called for (else PRODUCER_CONSUMER_N_TRANSITIONS),
+ * so one hook can serve several transitions. */
+producer_consumer_transition_t producer_consumer_calling(const producer_consumer_t *net);
+
+/* The shortest duration of `transition` in ticks (its delay; `low` of a uniform). */
+uint32_t producer_consumer_min_duration(producer_consumer_transition_t transition);
 
 /* Qualified names, for logs (NULL for an unknown index). */
 const char *producer_consumer_place_name(producer_consumer_place_t place);
