@@ -10,9 +10,12 @@ import pytest
 import pnl
 from pnl.dump import dump
 
-DOC = Path(__file__).resolve().parent.parent / "docs" / "language.md"
-BLOCKS = re.findall(r"```pnl\n(.*?)```", DOC.read_text(encoding="utf-8"), re.S)
-PY_BLOCKS = re.findall(r"```python\n(.*?)```", DOC.read_text(encoding="utf-8"), re.S)
+ROOT = Path(__file__).resolve().parent.parent
+DOC = ROOT / "docs" / "language.md"
+README = ROOT / "README.md"
+TEXTS = DOC.read_text(encoding="utf-8") + README.read_text(encoding="utf-8")
+BLOCKS = re.findall(r"```pnl\n(.*?)```", TEXTS, re.S)
+PY_BLOCKS = re.findall(r"```python\n(.*?)```", TEXTS, re.S)
 
 
 def test_doc_has_examples() -> None:
