@@ -86,7 +86,8 @@ class RobotHost(Host):
     ``files`` maps each arm to its :class:`DataFile`; both arms may share one
     (one file pointer, as in the paper).  ``sd`` is the safety distance in
     steps (``None`` for robots without collision manager).  ``pcbs`` boards
-    are assembled (``pcbs - 1`` tokens go into ``MORE_TO_DO``).  ``trace`` is
+    are assembled (while boards remain after the current one, ``MORE_TO_DO`` holds a
+    token: the host puts it there at the start and after each feeding).  ``trace`` is
     an open text file receiving one JSON line per instant with both arms'
     positions in pixels.  ``cap_x_margin=False`` gives the naive reading of
     the paper (``SD_x = SD``), which can get stuck.
@@ -119,6 +120,7 @@ class RobotHost(Host):
         self.last_placement_end = 0
         self.pcbs_ejected = 0
         self.pcbs_fed = 0
+        self._boards_left = pcbs - 1
         self.checker = StreamingChecker(geometry)
         self._last_state: tuple[int, int, int, int, int] | None = None
         self._guards: dict[str, Callable[..., bool]] = {
@@ -160,8 +162,9 @@ class RobotHost(Host):
         for f in self._distinct_files():
             if f.at_end:
                 sim.inject(f.eof_place)
-        if self.pcbs > 1:
-            sim.inject(self.more_to_do_place, self.pcbs - 1)
+        self._boards_left = self.pcbs - 1
+        if self._boards_left > 0:
+            sim.inject(self.more_to_do_place)
 
     def guard(self, call: HostCall, transition: Transition) -> bool:
         fn = self._guards.get(call.name)
@@ -342,6 +345,10 @@ class RobotHost(Host):
 
     def feed_pcb(self) -> None:
         self.pcbs_fed += 1
+        self._boards_left -= 1
+        if self._boards_left > 0:  # one MORE_TO_DO token at a time (the place's capacity)
+            assert self.sim is not None
+            self.sim.inject(self.more_to_do_place)
 
     def reset_file_pointer(self) -> None:
         for f in self._distinct_files():
