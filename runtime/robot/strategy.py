@@ -33,9 +33,7 @@ def leg(a: Position, b: Position) -> int:
     return max(abs(a[0] - b[0]), abs(a[1] - b[1]))
 
 
-def nearest(
-    jobs: Sequence[Component], start: Position, g: Geometry = GEOMETRY
-) -> list[Component]:
+def nearest(jobs: Sequence[Component], start: Position, g: Geometry = GEOMETRY) -> list[Component]:
     """Greedy nearest-neighbour order of ``jobs`` from ``start`` (ties: earlier in the list)."""
     left = list(jobs)
     out: list[Component] = []
@@ -50,9 +48,7 @@ def nearest(
 
 def split(jobs: Sequence[Component], g: Geometry = GEOMETRY) -> dict[int, list[Component]]:
     """Assign each job to the arm on its side; the two halves have equal size (+-1)."""
-    keyed = sorted(
-        range(len(jobs)), key=lambda i: (jobs[i].pick(g)[0] + jobs[i].place()[0], i)
-    )
+    keyed = sorted(range(len(jobs)), key=lambda i: (jobs[i].pick(g)[0] + jobs[i].place()[0], i))
     cut = (len(jobs) + 1) // 2
     left = sorted(keyed[:cut])
     right = sorted(keyed[cut:])
