@@ -128,7 +128,8 @@ def to_dot(net: Net, flat: bool = False) -> str:
     g.attr("node", fontname="Helvetica")
     g.attr("edge", fontname="Helvetica", fontsize="10")
     by_path: dict[tuple[str, ...], list[Place | Transition]] = {}
-    for item in (*net.places, *net.transitions):
+    items: list[Place | Transition] = [*net.places, *net.transitions]
+    for item in items:
         by_path.setdefault(() if flat else item.path, []).append(item)
     subnet_of = {inst.path: inst.subnet for inst in net.instances}
 
@@ -155,7 +156,8 @@ def to_dot(net: Net, flat: bool = False) -> str:
     emit(g, ())
     for t in net.transitions:
         _arc_edges(g, t)
-    return g.source
+    source: str = g.source
+    return source
 
 
 def render(net: Net, output: str | Path, flat: bool = False) -> None:

@@ -368,7 +368,8 @@ def _syntax_error(source: Source, err: UnexpectedInput, diags: Diagnostics) -> N
         msg = f"syntax error: unexpected {_describe(tok)}, expected {_expected_text(err.expected)}"
         diags.error(span, msg)
     elif isinstance(err, UnexpectedCharacters):
-        ch = source.text[err.pos_in_stream] if err.pos_in_stream < len(source.text) else "?"
+        pos = err.pos_in_stream or 0
+        ch = source.text[pos] if pos < len(source.text) else "?"
         span = Span(source.name, err.line, err.column, err.line, err.column + 1)
         diags.error(span, f"syntax error: unexpected character {ch!r}")
     elif isinstance(err, UnexpectedEOF):
