@@ -43,9 +43,10 @@ from __future__ import annotations
 import bisect
 from collections.abc import Callable, Sequence
 
-from pnl.ir import Net
+from pnl.ir import Net, TimingKind, Transition
 
 _INLINE_LIMIT = 24  # a transition re-checking more readers than this calls shared checks
+_CHUNK = 64  # transitions per compiled unit
 
 
 class Kernels:
@@ -68,32 +69,90 @@ class Kernels:
                     readers[p].add(t.index)
         conds = [_condition(net, u, caps) for u in range(n_t)]
 
-        src: list[str] = [
-            "def _make(m, pd, en, cands, insort, bisect_left):",
-        ]
-        for u in range(n_t):
-            src.append(f"    def k{u}():")
-            src.extend(_recheck(u, conds[u], self.rank[u], "        "))
-        for t in net.transitions:
-            ti = t.index
-            capped = [(p, w) for p, w in t.post if caps[p] is not None]
-            pre_readers = sorted(set().union(*(readers[p] for p, _ in t.pre)))
-            post_readers = sorted(set().union(*(readers[p] for p, _ in t.post)))
-            cap_readers = sorted(set().union(*(readers[p] for p, _ in capped)))
+        self.check: list[Callable[[], None]] = []
+        self.consume: list[Callable[[], None]] = []
+        self.produce: list[Callable[[], None]] = []
+        self.finish: list[Callable[[], None]] = []
+        self.fire: list[Callable[[], None]] = []
+        self.promise: list[Callable[[], None] | None] = []
+        sources: list[str] = []
+        # one compiled unit per chunk of transitions: compiling one huge function is
+        # superlinear in CPython; chunks keep the set-up time linear in the net size
+        for lo in range(0, n_t, _CHUNK):
+            hi = min(n_t, lo + _CHUNK)
+            code = _chunk_source(net, lo, hi, readers, conds, self.rank, caps)
+            namespace: dict[str, object] = {}
+            exec(compile(code, f"<pnl kernels {net.name} {lo}-{hi - 1}>", "exec"), namespace)
+            make = namespace["_make"]
+            assert callable(make)
+            k, c, p, f, i, q = make(
+                self.m,
+                self.pd,
+                self.en,
+                self.cands,
+                bisect.insort,
+                bisect.bisect_left,
+                self.check,
+                _missing,
+            )
+            self.check.extend(k)
+            self.consume.extend(c)
+            self.produce.extend(p)
+            self.finish.extend(f)
+            self.fire.extend(i)
+            self.promise.extend(q)
+            sources.append(code)
+        self.source = "\n".join(sources)
+        for check in self.check:
+            check()
+
+
+def _chunk_source(
+    net: Net,
+    lo: int,
+    hi: int,
+    readers: Sequence[set[int]],
+    conds: Sequence[str],
+    rank: Sequence[int],
+    caps: Sequence[int | None],
+) -> str:
+    """Python source of ``_make(...)`` returning the kernels of transitions ``lo .. hi-1``."""
+    src: list[str] = ["def _make(m, pd, en, cands, insort, bisect_left, K, _missing):"]
+    present: list[set[str]] = []
+    for u in range(lo, hi):
+        src.append(f"    def k{u}():")
+        src.extend(_recheck(u, conds[u], rank[u], "        "))
+    for t in net.transitions[lo:hi]:
+        ti = t.index
+        single, may_zero, may_delay = needs(t)
+        capped = [(p, w) for p, w in t.post if caps[p] is not None]
+        pre_readers = sorted(set().union(*(readers[p] for p, _ in t.pre)))
+        post_readers = sorted(set().union(*(readers[p] for p, _ in t.post)))
+        cap_readers = sorted(set().union(*(readers[p] for p, _ in capped)))
+        made = {"k"}
+        if not single:
+            made.add("c")
             src.append(f"    def c{ti}():")
             src.extend(f"        m[{p}] -= {w}" for p, w in t.pre)
-            src.extend(_rechecks(pre_readers, conds, self.rank))
+            src.extend(_rechecks(pre_readers, conds, rank))
+        if may_zero:
+            made.add("p")
             src.append(f"    def p{ti}():")
             src.extend(f"        m[{p}] += {w}" for p, w in t.post)
-            src.extend(_rechecks(post_readers, conds, self.rank))
+            src.extend(_rechecks(post_readers, conds, rank))
+        if may_delay:
+            made.add("f")
             src.append(f"    def f{ti}():")
             src.extend(f"        pd[{p}] -= {w}" for p, w in capped)
             src.extend(f"        m[{p}] += {w}" for p, w in t.post)
-            src.extend(_rechecks(post_readers, conds, self.rank))
+            src.extend(_rechecks(post_readers, conds, rank))
             if capped:
+                made.add("q")
                 src.append(f"    def q{ti}():")
                 src.extend(f"        pd[{p}] += {w}" for p, w in capped)
-                src.extend(_rechecks(cap_readers, conds, self.rank))
+                src.extend(_rechecks(cap_readers, conds, rank))
+        if single:
+            made.add("i")
             src.append(f"    def i{ti}():")
             delta: dict[int, int] = {}
             for p, w in t.pre:
@@ -103,41 +162,37 @@ class Kernels:
             src.extend(f"        m[{p}] += {d}" for p, d in sorted(delta.items()) if d)
             changed = [p for p, d in delta.items() if d]
             both = sorted(set().union(*(readers[p] for p in changed)))
-            src.extend(_rechecks(both, conds, self.rank))
-        src.append("    return (")
-        for letter in "kcpfi":
-            src.append("        [" + ", ".join(f"{letter}{t}" for t in range(n_t)) + "],")
-        src.append(
-            "        ["
-            + ", ".join(
-                f"q{t.index}" if any(caps[p] is not None for p, _ in t.post) else "None"
-                for t in net.transitions
-            )
-            + "],"
-        )
-        src.append("    )")
-        code = "\n".join(_fill_empty_bodies(src)) + "\n"
-        namespace: dict[str, object] = {}
-        exec(compile(code, f"<pnl kernels {net.name}>", "exec"), namespace)
-        make = namespace["_make"]
-        assert callable(make)
-        k, c, p, f, i, q = make(
-            self.m,
-            self.pd,
-            self.en,
-            self.cands,
-            bisect.insort,
-            bisect.bisect_left,
-        )
-        self.check: list[Callable[[], None]] = k
-        self.consume: list[Callable[[], None]] = c
-        self.produce: list[Callable[[], None]] = p
-        self.finish: list[Callable[[], None]] = f
-        self.fire: list[Callable[[], None]] = i
-        self.promise: list[Callable[[], None] | None] = q
-        self.source = code
-        for u in range(n_t):
-            k[u]()
+            src.extend(_rechecks(both, conds, rank))
+        present.append(made)
+    src.append("    return (")
+    for letter in "kcpfiq":
+        missing = "None" if letter == "q" else "_missing"
+        names = [f"{letter}{t}" if letter in present[t - lo] else missing for t in range(lo, hi)]
+        src.append("        [" + ", ".join(names) + "],")
+    src.append("    )")
+    return "\n".join(_fill_empty_bodies(src)) + "\n"
+
+
+def needs(t: Transition) -> tuple[bool, bool, bool]:
+    """Which kernels ``t`` uses: ``(single, may_zero, may_delay)``.
+
+    *single*: always zero time and no action, fired by ``fire[t]`` alone;
+    otherwise ``consume[t]``, then ``produce[t]`` when the drawn duration may
+    be 0 (*may_zero*) and ``finish[t]`` / ``promise[t]`` when it may be > 0.
+    """
+    tm = t.timing
+    zero_only = tm.kind is TimingKind.IMMEDIATE or (tm.kind is TimingKind.FIXED and tm.delay == 0)
+    if zero_only:
+        return (t.action is None, t.action is not None, False)
+    if tm.kind is TimingKind.FIXED:
+        return (False, False, True)
+    if tm.kind is TimingKind.EXPONENTIAL:
+        return (False, tm.delay == 0, True)
+    return (False, tm.low == 0, tm.high > 0)
+
+
+def _missing() -> None:
+    raise AssertionError("kernel not generated for this transition's timing")
 
 
 def _condition(net: Net, ti: int, caps: Sequence[int | None]) -> str:
@@ -169,7 +224,7 @@ def _recheck(u: int, cond: str, rank: int, ind: str) -> list[str]:
 
 def _rechecks(us: Sequence[int], conds: Sequence[str], rank: Sequence[int]) -> list[str]:
     if len(us) > _INLINE_LIMIT:
-        return [f"        k{u}()" for u in us]
+        return [f"        K[{u}]()" for u in us]
     out: list[str] = []
     for u in us:
         out.extend(_recheck(u, conds[u], rank[u], "        "))
