@@ -225,11 +225,11 @@ class Simulator:
         if now > 0:
             # integral of m[p] over [0, now] = m[p] * now - sum(time * delta) over its changes
             acc = list(self._host_sum)
-            for t in self.net.transitions:
-                for p, w in t.pre:
-                    acc[p] -= w * self._start_sum[t.index]
-                for p, w in t.post:
-                    acc[p] += w * done_sum[t.index]
+            for tr in self.net.transitions:
+                for p, w in tr.pre:
+                    acc[p] -= w * self._start_sum[tr.index]
+                for p, w in tr.post:
+                    acc[p] += w * done_sum[tr.index]
             mean = tuple((m[p] * now - acc[p]) / now for p in range(len(m)))
         else:
             mean = tuple(float(v) for v in m)
