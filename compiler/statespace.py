@@ -267,12 +267,110 @@ class _Store:
         return self.arr[: self.n].copy()
 
 
+class _ArcTable:
+    """All arcs of one kind as flat columns, grouped by transition.
+
+    ``all_true(F, op)`` is the ``(rows, transitions)`` matrix of
+    ``all(op(F[:, p], w) for (p, w) in arcs of t)`` (True for a transition without arcs).
+    """
+
+    def __init__(self, idx: Sequence[IntArray], val: Sequence[IntArray], n_t: int) -> None:
+        self.n_t = n_t
+        ts = [t for t in range(n_t) if len(idx[t])]
+        self.ts = np.array(ts, dtype=np.int64)
+        self.p = np.concatenate([idx[t] for t in ts]) if ts else np.zeros(0, np.int64)
+        self.w = np.concatenate([val[t] for t in ts]) if ts else np.zeros(0, np.int64)
+        lens = [len(idx[t]) for t in ts]
+        self.starts = np.cumsum([0] + lens[:-1]).astype(np.int64)
+        self.n_arcs = int(self.p.size)
+        self.full = len(ts) == n_t
+
+    def all_true(self, frontier: IntArray, op: Any) -> npt.NDArray[np.bool_]:
+        n = frontier.shape[0]
+        if self.n_arcs == 0:
+            return np.ones((n, self.n_t), dtype=bool)
+        ok = op(frontier[:, self.p], self.w)
+        red = np.logical_and.reduceat(ok, self.starts, axis=1)
+        if self.full:
+            return red
+        out = np.ones((n, self.n_t), dtype=bool)
+        out[:, self.ts] = red
+        return out
+
+
+class _Grow:
+    """A growable 1-d array."""
+
+    def __init__(self, dtype: npt.DTypeLike) -> None:
+        self.arr: npt.NDArray[Any] = np.zeros(1024, dtype=dtype)
+        self.n = 0
+
+    def append(self, vals: npt.NDArray[Any]) -> None:
+        k = vals.size
+        if self.n + k > self.arr.size:
+            new = np.zeros(max(2 * self.arr.size, self.n + k), dtype=self.arr.dtype)
+            new[: self.n] = self.arr[: self.n]
+            self.arr = new
+        self.arr[self.n : self.n + k] = vals
+        self.n += k
+
+    def final(self) -> npt.NDArray[Any]:
+        return self.arr[: self.n].copy()
+
+
+class _Index:
+    """Sorted 64-bit keys -> state index, in two levels so that inserts stay cheap.
+
+    New keys go to a small sorted ``pending`` level, merged into the main level when it
+    grows past an eighth of it; a lookup searches both.
+    """
+
+    def __init__(self, keys: npt.NDArray[np.uint64], idx: npt.NDArray[np.int32]) -> None:
+        self.keys, self.idx = keys, idx
+        self.pkeys = np.zeros(0, dtype=np.uint64)
+        self.pidx = np.zeros(0, dtype=np.int32)
+
+    @property
+    def nbytes(self) -> int:
+        return int(self.keys.nbytes + self.idx.nbytes + self.pkeys.nbytes + self.pidx.nbytes)
+
+    def lookup(
+        self, keys: npt.NDArray[np.uint64]
+    ) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.int32]]:
+        out = np.full(keys.size, -1, dtype=np.int32)
+        found = np.zeros(keys.size, dtype=bool)
+        for k, ix in ((self.keys, self.idx), (self.pkeys, self.pidx)):
+            if k.size == 0:
+                continue
+            pos = np.minimum(np.searchsorted(k, keys), k.size - 1)
+            hit = (k[pos] == keys) & ~found
+            out[hit] = ix[pos[hit]]
+            found |= hit
+        return found, out
+
+    def add(self, keys: npt.NDArray[np.uint64], idx: npt.NDArray[np.int32]) -> None:
+        """Add sorted, new ``keys``."""
+        ins = np.searchsorted(self.pkeys, keys)
+        self.pkeys = np.insert(self.pkeys, ins, keys)
+        self.pidx = np.insert(self.pidx, ins, idx)
+        if self.pkeys.size > max(4096, self.keys.size // 8):
+            ins = np.searchsorted(self.keys, self.pkeys)
+            self.keys = np.insert(self.keys, ins, self.pkeys)
+            self.idx = np.insert(self.idx, ins, self.pidx)
+            self.pkeys = np.zeros(0, dtype=np.uint64)
+            self.pidx = np.zeros(0, dtype=np.int32)
+
+
 class VectorExplorer:
     """Breadth-first exploration vectorised over frontier chunks (see the module doc)."""
 
-    def __init__(self, chunk: int = 16384, seed: int = 0x5EED) -> None:
+    def __init__(
+        self, chunk: int = 16384, seed: int = 0x5EED, loop_max_transitions: int = 40
+    ) -> None:
         self.chunk = chunk
         self.seed = seed
+        # few transitions: one vector pass per transition; many: one pass over all arcs
+        self.loop_max_transitions = loop_max_transitions
 
     def explore(
         self, net: CompiledNet, budget: Budget = Budget(), progress: Progress | None = None
@@ -291,7 +389,7 @@ class VectorExplorer:
                 weights = np.left_shift(np.int64(1), shifts).astype(np.int64)
 
         def keys_of(rows: IntArray) -> npt.NDArray[np.uint64]:
-            if packed:  # exact: every value fits its field (proven bounds)
+            if packed and n_p:  # exact: every value fits its field (proven bounds)
                 return (rows @ weights).astype(np.uint64)
             if n_p == 0:
                 return np.zeros(rows.shape[0], dtype=np.uint64)
@@ -301,10 +399,11 @@ class VectorExplorer:
         store = _Store(n_p)
         init = net.initial.reshape(1, n_p)
         store.append(init)
-        vkeys = keys_of(init)
-        vidx = np.zeros(1, dtype=np.int32)
-        parents: list[npt.NDArray[np.int32]] = [np.array([-1], dtype=np.int32)]
-        vias: list[npt.NDArray[np.int32]] = [np.array([-1], dtype=np.int32)]
+        index = _Index(keys_of(init), np.zeros(1, dtype=np.int32))
+        parents = _Grow(np.int32)
+        vias = _Grow(np.int32)
+        parents.append(np.array([-1], dtype=np.int32))
+        vias.append(np.array([-1], dtype=np.int32))
         e_src: list[npt.NDArray[np.int32]] = []
         e_dst: list[npt.NDArray[np.int32]] = []
         e_tr: list[npt.NDArray[np.int32]] = []
@@ -316,12 +415,19 @@ class VectorExplorer:
         complete = True
         reason: str | None = None
         lo, layer_end, depth = 0, 1, 0
+        last_progress = 0.0
         explored = 0
         max_states = budget.max_states
+        need_t = _ArcTable(net.need_idx, net.need_val, n_t)
+        inh_t = _ArcTable(net.inh_idx, net.inh_val, n_t)
+        cap_t = _ArcTable(net.cap_idx, net.cap_val, n_t)
+        sure_any = bool(net.sure.any())
         single = [len(ix) == 1 for ix in net.need_idx]
+        loop_path = n_t <= self.loop_max_transitions
         tdtype = np.int32
         # bound the candidate arrays (chunk x enabled x places x 8 bytes) to a few MB
-        chunk = max(256, min(self.chunk, 4_000_000 // max(1, n_p * n_t)))
+        width = max(1, n_p * n_t, need_t.n_arcs + inh_t.n_arcs + cap_t.n_arcs)
+        chunk = min(self.chunk, max(64, 4_000_000 // width))
 
         while lo < store.n:
             if budget.timeout is not None and time.monotonic() - t0 > budget.timeout:
@@ -330,50 +436,65 @@ class VectorExplorer:
             hi = min(lo + chunk, layer_end)
             frontier = store.rows(lo, hi)
             nf = hi - lo
-            succ_rows: list[IntArray] = []
-            succ_src: list[IntArray] = []
-            succ_tr: list[IntArray] = []
-            count = np.zeros(nf, dtype=np.int32)
-            sure = np.zeros(nf, dtype=np.int32)
-            for t in range(n_t):
-                nidx = net.need_idx[t]
-                if single[t]:
-                    mask = frontier[:, nidx[0]] >= net.need_val[t][0]
-                elif len(nidx):
-                    mask = np.all(frontier[:, nidx] >= net.need_val[t], axis=1)
-                else:
-                    mask = np.ones(nf, dtype=bool)
-                iidx = net.inh_idx[t]
-                if len(iidx):
-                    mask &= np.all(frontier[:, iidx] < net.inh_val[t], axis=1)
-                cidx = net.cap_idx[t]
-                if len(cidx):
-                    mask &= np.all(frontier[:, cidx] <= net.cap_val[t], axis=1)
-                rows = np.flatnonzero(mask)
-                if rows.size == 0:
-                    continue
-                count[rows] += 1
-                if net.sure[t]:
-                    sure[rows] += 1
-                succ_rows.append(frontier[rows] + net.delta[t])
-                succ_src.append(rows + lo)
-                succ_tr.append(np.full(rows.size, t, dtype=tdtype))
+            if loop_path:
+                cand_l: list[IntArray] = []
+                src_l: list[IntArray] = []
+                tr_l: list[IntArray] = []
+                count = np.zeros(nf, dtype=np.int64)
+                sure = np.zeros(nf, dtype=np.int64)
+                for t in range(n_t):
+                    nidx = net.need_idx[t]
+                    if single[t]:
+                        mask = frontier[:, nidx[0]] >= net.need_val[t][0]
+                    elif len(nidx):
+                        mask = np.all(frontier[:, nidx] >= net.need_val[t], axis=1)
+                    else:
+                        mask = np.ones(nf, dtype=bool)
+                    if len(net.inh_idx[t]):
+                        mask &= np.all(frontier[:, net.inh_idx[t]] < net.inh_val[t], axis=1)
+                    if len(net.cap_idx[t]):
+                        mask &= np.all(frontier[:, net.cap_idx[t]] <= net.cap_val[t], axis=1)
+                    r = np.flatnonzero(mask)
+                    if r.size == 0:
+                        continue
+                    count[r] += 1
+                    if net.sure[t]:
+                        sure[r] += 1
+                    cand_l.append(frontier[r] + net.delta[t])
+                    src_l.append(r)
+                    tr_l.append(np.full(r.size, t, dtype=np.int64))
+                rows = np.concatenate(src_l) if src_l else np.zeros(0, np.int64)
+                ts = np.concatenate(tr_l) if tr_l else np.zeros(0, np.int64)
+            else:
+                # every transition on every marking of the chunk at once: one column per
+                # arc, then an AND over each transition's arcs (see _ArcTable)
+                en = need_t.all_true(frontier, np.greater_equal)
+                if inh_t.n_arcs:
+                    en &= inh_t.all_true(frontier, np.less)
+                if cap_t.n_arcs:
+                    en &= cap_t.all_true(frontier, np.less_equal)
+                count = en.sum(axis=1)
+                sure = en[:, net.sure].sum(axis=1) if sure_any else np.zeros(nf, np.int64)
+                rows, ts = np.nonzero(en)
             dead.append(np.flatnonzero(count == 0) + lo)
             stuck.append(np.flatnonzero(sure == 0) + lo)
             n_edges += int(count.sum())
-            if succ_rows:
-                cand = np.concatenate(succ_rows)
-                src = np.concatenate(succ_src).astype(np.int32)
-                tr = np.concatenate(succ_tr)
+            # chunks never straddle a BFS layer, so any order of the candidates keeps the
+            # FIFO of states a breadth-first queue
+            if rows.size:
+                if loop_path:
+                    cand = np.concatenate(cand_l)
+                else:
+                    cand = frontier[rows] + net.delta[ts]
+                src = (rows + lo).astype(np.int32)
+                tr = ts.astype(tdtype)
                 if int(cand.min()) < 0:
                     raise AssertionError("negative marking: compiled net is inconsistent")
                 keys = keys_of(cand)
-                pos = np.searchsorted(vkeys, keys)
-                posc = np.minimum(pos, vkeys.size - 1)
-                found = vkeys[posc] == keys
+                found, hit_idx = index.lookup(keys)
                 dst = np.empty(keys.size, dtype=np.int32)
                 if found.any():
-                    fidx = vidx[posc[found]]
+                    fidx = hit_idx[found]
                     if not packed and not np.array_equal(store.take(fidx), cand[found]):
                         raise HashCollision("collision with a stored marking")
                     dst[found] = fidx
@@ -411,9 +532,7 @@ class VectorExplorer:
                     vias.append(tr[newm][heads_kept].astype(np.int32))
                     gk = sk[first][keep_group]
                     gi = (rank[keep_group] + base).astype(np.int32)
-                    ins = np.searchsorted(vkeys, gk)
-                    vkeys = np.insert(vkeys, ins, gk)
-                    vidx = np.insert(vidx, ins, gi)
+                    index.add(gk, gi)
                     dropped = new_dst >= base + allowed
                     new_dst[dropped] = -1
                     dst[newm] = new_dst.astype(np.int32)
@@ -432,14 +551,15 @@ class VectorExplorer:
                 layer_end = store.n
                 if lo < layer_end:
                     depth += 1
-            if progress is not None:
+            if progress is not None and time.monotonic() - last_progress > 0.25:
+                last_progress = time.monotonic()
                 progress(store.n, store.n - lo, depth)
             if not complete:
                 break
 
         markings = store.final()
-        parent = np.concatenate(parents)
-        via = np.concatenate(vias)
+        parent = parents.final()
+        via = vias.final()
         edges = None
         if keep_edges and complete:
             edges = (
@@ -465,7 +585,7 @@ class VectorExplorer:
             explored=explored,
             depth=depth,
             stats={
-                "index_bytes": int(vkeys.nbytes + vidx.nbytes),
+                "index_bytes": index.nbytes,
                 "edges_dropped": int(budget.keep_edges and edges is None and complete),
             },
         )

@@ -67,8 +67,13 @@ def test_explorer_matches_reference_firing_rule(seed: int) -> None:
         ref, edges, dead = reference_bfs(net, 3000)
     except AssertionError:
         pytest.skip("unbounded sample")
+    from pnl.compiler.statespace import VectorExplorer
+
+    both = VectorExplorer(loop_max_transitions=0).explore(compile_net(net), Budget())
     ss = explore(compile_net(net), Budget(max_states=5000), explorer=None)
-    assert ss.complete
+    assert ss.complete and both.complete
+    assert {both.marking(i) for i in range(both.n_states)} == ref
+    assert both.n_edges == edges and both.dead.size == dead
     assert {ss.marking(i) for i in range(ss.n_states)} == ref
     assert ss.n_edges == edges
     assert ss.dead.size == dead
@@ -84,6 +89,36 @@ def test_small_chunks_give_the_same_space() -> None:
     b = VectorExplorer(chunk=2).explore(compile_net(net), Budget())
     assert a.n_states == b.n_states and a.n_edges == b.n_edges
     assert np.array_equal(np.sort(a.markings, axis=0), np.sort(b.markings, axis=0))
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_paths_are_shortest_across_chunks(seed: int) -> None:
+    """Chunks that straddle BFS layers must still give shortest firing sequences."""
+    from pnl.compiler.statespace import VectorExplorer
+
+    net = random_inhibitor_net(seed)
+    try:
+        ref, _, _ = reference_bfs(net, 3000)
+    except AssertionError:
+        pytest.skip("unbounded sample")
+    dist = {net.initial_marking(): 0}
+    todo = deque([net.initial_marking()])
+    caps = capacities(net)
+    while todo:
+        m = todo.popleft()
+        for t in net.transitions:
+            if is_enabled(t, m, caps):
+                m2 = fire(t, m)
+                if m2 not in dist:
+                    dist[m2] = dist[m] + 1
+                    todo.append(m2)
+    for chunk, loop in ((1, 40), (3, 0), (2, 40)):
+        ss = VectorExplorer(chunk=chunk, loop_max_transitions=loop).explore(
+            compile_net(net), Budget()
+        )
+        for i in range(ss.n_states):
+            assert len(ss.path(i)) == dist[ss.marking(i)]
+        assert ss.depth == max(dist.values())
 
 
 def _chain(n: int) -> Net:
