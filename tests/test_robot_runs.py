@@ -153,3 +153,31 @@ def test_cli_robot(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["robot", str(MODELS / "robot1.pnl"), "--components", str(bad)]) == 2
     assert "bad.csv:2: feeder 40" in capsys.readouterr().err
     assert main(["robot", str(tmp_path / "none.pnl"), "--components", comps]) == 2
+
+
+def test_in_turns_with_zones_variant(tmp_path: Path) -> None:
+    """Zhou and Leu's reading: separate permissions for the feeder and the PCB zone."""
+    net = _net("robot2_zones.pnl")
+    comps = read_csv(MODELS / "components_100.csv")
+    trace = tmp_path / "z.jsonl"
+    r = run_robot(net, comps, trace=trace)
+    assert r.completed and r.collisions == 0 and r.out_of_range == 0
+    one = run_robot(_net("robot1.pnl"), comps)
+    single = run_robot(_net("robot2.pnl"), comps)
+    assert single.steps > r.steps > one.steps  # better than one permission, worse than one arm
+
+    def zones(x: int, y: int, arm: int) -> set[str]:
+        inside = x > G.shared_left * 10 if arm == 1 else x < G.shared_right * 10
+        if not inside:
+            return set()
+        return ({"feeder"} if y < 80 else set()) | ({"pcb"} if y > 20 else set())
+
+    shared_zone = 0
+    for line in trace.read_text().splitlines():
+        rec = json.loads(line)
+        if zones(*rec["arm1"], 1) & zones(*rec["arm2"], 2):
+            shared_zone += 1
+    assert shared_zone == 0
+    for seed in (2, 3):
+        again = run_robot(net, generate(100, list_seed(seed, 100)))
+        assert again.completed and again.collisions == 0

@@ -28,8 +28,9 @@ reach, which a larger x margin would contradict; see ``docs/robot.md``).
 Actions: ``read_record(arm)`` (the next record of the arm's file; at the end
 of the file a token goes into its ``END_OF_FILE`` place), ``begin_move(arm)``
 (the target becomes the next goal), ``step_x(arm, dir)`` (+1 reach out, -1
-homeward), ``step_y(arm)`` (one step towards the target y), ``pick(arm)``,
-``place(arm)``, ``go_home(arm)``, ``leave_shared(arm)``, ``eject_pcb``,
+homeward), ``step_y(arm)`` (one step towards the target y), ``pick_component(arm)``,
+``place_component(arm)``, ``go_home(arm)``, ``leave_shared(arm)``, ``align_with_feeder(arm)``,
+``go_pick(arm)`` (Robot 2 with zones), ``eject_pcb``,
 ``feed_pcb``, ``reset_file_pointer``.
 """
 
@@ -141,10 +142,12 @@ class RobotHost(Host):
             "begin_move": self.begin_move,
             "step_x": self.step_x,
             "step_y": self.step_y,
-            "pick": self.pick,
-            "place": self.place,
+            "pick_component": self.pick_component,
+            "place_component": self.place_component,
             "go_home": self.go_home,
             "leave_shared": self.leave_shared,
+            "align_with_feeder": self.align_with_feeder,
+            "go_pick": self.go_pick,
             "eject_pcb": self.eject_pcb,
             "feed_pcb": self.feed_pcb,
             "reset_file_pointer": self.reset_file_pointer,
@@ -183,7 +186,7 @@ class RobotHost(Host):
             super().action(call, transition)
             return
         try:
-            if call.name == "place":
+            if call.name == "place_component":
                 fn(*call.args, transition.timing.min_duration())
             else:
                 fn(*call.args)
@@ -315,14 +318,14 @@ class RobotHost(Host):
             assert self.sim is not None
             self.sim.inject(f.eof_place)
 
-    def pick(self, arm: int) -> None:
+    def pick_component(self, arm: int) -> None:
         a = self.arms[arm]
         if a.job is None or (a.x, a.y) != a.job.pick(self.g):
             raise RobotError(f"arm {arm} picks away from its feeder")
         a.gx, a.gy = a.job.place()
         self.picked += 1
 
-    def place(self, arm: int, duration: int = 0) -> None:
+    def place_component(self, arm: int, duration: int = 0) -> None:
         a = self.arms[arm]
         if a.job is None or (a.x, a.y) != a.job.place():
             raise RobotError(f"arm {arm} places away from its placement position")
@@ -339,6 +342,21 @@ class RobotHost(Host):
         b = self.g.boundary_x(arm)
         out = self.g.outward(arm)
         a.gx, a.gy = (b if (a.x - b) * out > 0 else a.x), a.y
+
+    def align_with_feeder(self, arm: int) -> None:
+        """Robot 2 with zones: move in y, outside the shared workspace, to the pick line."""
+        a = self.arms[arm]
+        if a.job is None:
+            raise RobotError(f"arm {arm} has no record to align with")
+        if (a.x - self.g.boundary_x(arm)) * self.g.outward(arm) > 0:
+            raise RobotError(f"arm {arm} aligns inside the shared workspace")
+        a.gx, a.gy = a.x, a.job.pick(self.g)[1]
+
+    def go_pick(self, arm: int) -> None:
+        a = self.arms[arm]
+        if a.job is None:
+            raise RobotError(f"arm {arm} has no record to pick")
+        a.gx, a.gy = a.job.pick(self.g)
 
     def eject_pcb(self) -> None:
         self.pcbs_ejected += 1
