@@ -16,7 +16,13 @@ and the trace format are specified in ``docs/runtime.md``.
 
 from __future__ import annotations
 
-from pnl.runtime.errors import HostError, ReentrancyError, SimulationError, ZenoError
+from pnl.runtime.errors import (
+    CapacityError,
+    HostError,
+    ReentrancyError,
+    SimulationError,
+    ZenoError,
+)
 from pnl.runtime.host import Host, host_connections
 from pnl.runtime.prng import Prng
 from pnl.runtime.replay import ReplayResult, load_witness, parse_witness, replay_witness
@@ -30,6 +36,7 @@ from pnl.runtime.stats import Stats
 from pnl.runtime.trace import JsonlTrace, MemoryTrace, TraceSink, dumps
 
 __all__ = [
+    "CapacityError",
     "DEFAULT_MAX_FIRINGS_PER_INSTANT",
     "POLICIES",
     "Host",

@@ -27,5 +27,9 @@ class HostError(SimulationError):
     """A host connection is missing or misused (unknown guard/action, inject into a non-input)."""
 
 
+class CapacityError(HostError):
+    """An ``inject`` would take a place beyond its capacity (counting tokens in flight)."""
+
+
 class ReentrancyError(SimulationError):
     """A host hook called ``run`` or ``step`` of the simulator it is attached to."""

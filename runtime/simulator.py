@@ -31,7 +31,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from pnl.ir import HostRole, Net, TimingKind
-from pnl.runtime.errors import HostError, ReentrancyError, SimulationError, ZenoError
+from pnl.runtime.errors import (
+    CapacityError,
+    HostError,
+    ReentrancyError,
+    SimulationError,
+    ZenoError,
+)
 from pnl.runtime.host import Host
 from pnl.runtime.kernels import Kernels
 from pnl.runtime.prng import Prng
@@ -256,6 +262,13 @@ class Simulator:
             )
         if n < 1:
             raise HostError(f"inject into {self._names[p]}: n must be >= 1, not {n}")
+        cap = self.net.places[p].capacity
+        if cap is not None and self._m[p] + self._k.pd[p] + n > cap:
+            raise CapacityError(
+                f"inject of {n} into {self._names[p]} would exceed its capacity {cap} "
+                f"(it holds {self._m[p]}, {self._k.pd[p]} more in flight)",
+                self.net.places[p].origin,
+            )
         self._host_edit(p, n, "inject")
 
     def take(self, place: str | int, n: int | None = None) -> int:

@@ -7,6 +7,7 @@ import pytest
 from pnl.build import NetBuilder
 from pnl.ir import HostCall, HostRole, Net, Timing, TimingKind, Transition
 from pnl.runtime import (
+    CapacityError,
     Host,
     HostError,
     MemoryTrace,
@@ -111,6 +112,23 @@ def test_inject_and_take_only_on_host_places() -> None:
     assert sim.take("DONE") == 0
     sim.inject(1, 2)  # by index
     assert sim.tokens("RECORD") == 2
+
+
+def test_inject_respects_capacity_counting_tokens_in_flight() -> None:
+    b = NetBuilder("capin")
+    b.place("IN", host=HostRole.INPUT, capacity=2)
+    b.place("A", initial=1)
+    b.transition("REFILL", pre={"A": 1}, post={"IN": 1}, timing=Timing(TimingKind.FIXED, delay=3))
+    sim = Simulator(b.build())
+    sim.step()  # REFILL in flight: one token promised to IN
+    sim.inject("IN")
+    with pytest.raises(
+        CapacityError, match="exceed its capacity 2 \\(it holds 1, 1 more in flight\\)"
+    ):
+        sim.inject("IN")
+    assert sim.tokens("IN") == 1
+    sim.run()
+    assert sim.tokens("IN") == 2
 
 
 def test_take_up_to_n() -> None:
