@@ -203,13 +203,13 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
     )
     places_to_bound = [p for p in range(len(a.net.places)) if p not in a.host_places]
     cov: Coverability | None = None
-    if any(p not in structural for p in places_to_bound):
-        cov_t = 10.0 if options.timeout is None else options.timeout * 0.2
+    need_cov = any(p not in structural for p in places_to_bound)
+    if need_cov:  # a quick look for a pump first: it caps the exploration of unbounded nets
         cov = coverability(
             a.net,
             a.uncapped,
-            max_nodes=min(options.coverability_nodes, options.max_states),
-            timeout=cov_t,
+            max_nodes=min(10_000, options.coverability_nodes, options.max_states),
+            timeout=2.0 if options.timeout is None else options.timeout * 0.05,
         )
     max_states = options.max_states
     if cov is not None and cov.unbounded:
@@ -221,6 +221,15 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
         max_stored_edges=options.max_stored_edges,
     )
     ss = explore(cn, budget, progress)
+    if need_cov and not ss.complete and cov is not None and not cov.complete:
+        # the state space is too big: try harder to decide boundedness
+        remaining = left()
+        cov = coverability(
+            a.net,
+            a.uncapped,
+            max_nodes=min(options.coverability_nodes, options.max_states),
+            timeout=10.0 if remaining is None else max(0.5, remaining),
+        )
     names = a.net.place_names
     model_names = names[:n_model]
 
