@@ -124,9 +124,9 @@ def _run(net: Net, args: argparse.Namespace) -> int:
         span, what = connections[0]
         more = f" (and {len(connections) - 1} more)" if len(connections) > 1 else ""
         _fail(
-            f"{what}{more}: this model talks to a host program, which pnlc run does not "
-            "provide; run it through its host program (the Python API pnl.runtime.Simulator "
-            "with a Host, e.g. the robot's entry point), or replay a witness with --replay",
+            f"{what}{more}: this model needs a host program, which pnlc run does not "
+            "provide; run it with its host (pnl.runtime.Simulator with a pnl.runtime.Host; "
+            "the dual-arm robot: pnlc robot), or replay a witness with --replay",
             span,
         )
         return 2
