@@ -12,7 +12,8 @@ integer ``k`` (else ``k = 0``) holds when ``firings + k`` is even; an action
 whose first argument is an integer ``p``, the index of a ``host in`` place,
 injects one token there (other actions do nothing); a *schedule* of
 ``(time, "inject" | "take", place, count)`` entries is applied at the first
-instant at or after each time (the driver wakes the net at those times).
+instant at or after each time (the driver wakes the net at those times).  An
+inject that would exceed the place's capacity is skipped (``E_CAPACITY``).
 
 >>> from pnl.build import NetBuilder
 >>> b = NetBuilder("blink"); _ = b.place("ON", 1); _ = b.transition("T", pre={"ON": 1})

@@ -132,7 +132,14 @@ class ProtocolHost(Host):
             return
         p = call.args[0]
         if 0 <= p < len(self.sim.net.places) and self.sim.net.places[p].host is HostRole.INPUT:
-            self.sim.inject(p, 1)
+            self._inject(p, 1)
+
+    def _inject(self, p: int, n: int) -> None:
+        """Inject unless the place's capacity would be exceeded (C: ``E_CAPACITY``)."""
+        assert self.sim is not None
+        cap = self.sim.net.places[p].capacity
+        if cap is None or self.sim.tokens(p) + n <= cap:
+            self.sim.inject(p, n)
 
     def on_instant(self, now: int) -> None:
         assert self.sim is not None
@@ -141,7 +148,7 @@ class ProtocolHost(Host):
             if what == "take":
                 self.sim.take(place, count)
             else:
-                self.sim.inject(place, count)
+                self._inject(place, count)
             self.next += 1
 
 

@@ -104,6 +104,35 @@ def test_other_seeds_equal_python(tmp_path: Path) -> None:
     assert c == _py_sweep(nets, csvs)
 
 
+def test_several_boards_equal_python(tmp_path: Path) -> None:
+    """Two PCBs: MORE_TO_DO is refilled by the host after each feeding, in C as in Python."""
+    need("gcc")
+    from pnl.runtime.robot.components import generate, list_seed, write_csv
+    from pnl.runtime.robot.run import run_robot
+
+    nets = _nets()
+    comps = generate(25, list_seed(5, 25))
+    path = tmp_path / "boards.csv"
+    write_csv(path, comps)
+    exe = _host(nets)
+    for robot, sd in ((1, 0), (3, 2)):
+        res = subprocess.run(
+            [str(exe), "run", str(robot), str(path), str(sd), "2"],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        c = json.loads(res.stdout)
+        py = run_robot(nets[robot], comps, sd if robot == 3 else None, pcbs=2)
+        assert (c["steps"], c["completed"], c["placed"], c["firings"]) == (
+            py.steps,
+            py.completed,
+            py.placed,
+            py.firings,
+        )
+        assert c["completed"] and c["placed"] == 50
+
+
 def test_c_host_reports_bad_files(tmp_path: Path) -> None:
     need("gcc")
     exe = _host(_nets())

@@ -86,6 +86,7 @@ typedef struct robot {
     int sd, sd_x;  /* safety distance; sd < 0: no collision manager */
     arm_t arm[3];  /* arm[1], arm[2] */
     int placed, picked, ejected, fed;
+    int boards_left; /* boards after the current one: MORE_TO_DO holds one token meanwhile */
     uint32_t last_placement_end;
     int states, collisions, out_of_range;
     int last[5];
@@ -94,6 +95,7 @@ typedef struct robot {
     /* the generated net this robot drives */
     void *net;
     int (*inject_eof)(void *net);
+    int (*inject_more)(void *net);
     uint32_t (*now)(const void *net);
     uint32_t (*calling_duration)(const void *net);
 } robot_t;
@@ -327,7 +329,15 @@ static void a_leave_shared(void *u, int32_t arm)
 }
 
 static void a_eject_pcb(void *u) { ((robot_t *)u)->ejected++; }
-static void a_feed_pcb(void *u) { ((robot_t *)u)->fed++; }
+static void a_feed_pcb(void *u)
+{
+    robot_t *r = (robot_t *)u;
+    r->fed++;
+    r->boards_left--;
+    if (r->boards_left > 0 && r->inject_more(r->net) != 0) { /* one token at a time */
+        fail(r, "feed_pcb: cannot put the MORE_TO_DO token");
+    }
+}
 static void a_reset_file_pointer(void *u) { ((robot_t *)u)->pointer = 0; }
 
 static void on_instant(void *u, uint32_t now)
@@ -355,8 +365,9 @@ typedef struct result {
         if (res.status == 0 && r->n_records == 0) {                                           \
             res.status = P##_inject(&NETVAR, UP##_PLACE_END_OF_FILE, 1U);                     \
         }                                                                                     \
-        if (res.status == 0 && pcbs > 1) {                                                    \
-            res.status = P##_inject(&NETVAR, UP##_PLACE_MORE_TO_DO, (uint32_t)(pcbs - 1));    \
+        r->boards_left = pcbs - 1;                                                            \
+        if (res.status == 0 && r->boards_left > 0) {                                          \
+            res.status = P##_inject(&NETVAR, UP##_PLACE_MORE_TO_DO, 1U);                      \
         }                                                                                     \
         rc = res.status == 0 ? P##_step(&NETVAR, 0U) : res.status;                            \
         while (rc >= 0 && r->error == NULL) {                                                 \
@@ -385,8 +396,11 @@ static robot2_t net2;
 static robot3_t net3;
 
 static int inject_eof1(void *n) { return robot1_inject((robot1_t *)n, ROBOT1_PLACE_END_OF_FILE, 1U); }
+static int inject_more1(void *n) { return robot1_inject((robot1_t *)n, ROBOT1_PLACE_MORE_TO_DO, 1U); }
 static int inject_eof2(void *n) { return robot2_inject((robot2_t *)n, ROBOT2_PLACE_END_OF_FILE, 1U); }
+static int inject_more2(void *n) { return robot2_inject((robot2_t *)n, ROBOT2_PLACE_MORE_TO_DO, 1U); }
 static int inject_eof3(void *n) { return robot3_inject((robot3_t *)n, ROBOT3_PLACE_END_OF_FILE, 1U); }
+static int inject_more3(void *n) { return robot3_inject((robot3_t *)n, ROBOT3_PLACE_MORE_TO_DO, 1U); }
 static uint32_t now1(const void *n) { return robot1_now((const robot1_t *)n); }
 static uint32_t now2(const void *n) { return robot2_now((const robot2_t *)n); }
 static uint32_t now3(const void *n) { return robot3_now((const robot3_t *)n); }
@@ -398,7 +412,7 @@ static result_t run_robot1(robot_t *r, int pcbs, uint32_t limit)
 {
     const robot1_hooks_t hooks = {
         .user = r, .begin_move = a_begin_move, .eject_pcb = a_eject_pcb, .feed_pcb = a_feed_pcb,
-        .go_home = a_go_home, .not_at_home = g_not_at_home, .pick = a_pick, .place = a_place,
+        .go_home = a_go_home, .not_at_home = g_not_at_home, .pick_component = a_pick, .place_component = a_place,
         .read_record = a_read_record, .reset_file_pointer = a_reset_file_pointer,
         .step_x = a_step_x, .step_y = a_step_y, .x_at_target = g_x_at_target,
         .x_homeward = g_x_homeward, .x_outward = g_x_outward, .y_at_target = g_y_at_target,
@@ -407,6 +421,7 @@ static result_t run_robot1(robot_t *r, int pcbs, uint32_t limit)
     result_t res;
     r->net = &net1;
     r->inject_eof = inject_eof1;
+    r->inject_more = inject_more1;
     r->now = now1;
     r->calling_duration = dur1;
     RUN_NET(robot1, ROBOT1, net1);
@@ -418,7 +433,7 @@ static result_t run_robot2(robot_t *r, int pcbs, uint32_t limit)
     const robot2_hooks_t hooks = {
         .user = r, .begin_move = a_begin_move, .eject_pcb = a_eject_pcb, .feed_pcb = a_feed_pcb,
         .go_home = a_go_home, .leave_shared = a_leave_shared, .not_at_home = g_not_at_home,
-        .pick = a_pick, .place = a_place, .read_record = a_read_record,
+        .pick_component = a_pick, .place_component = a_place, .read_record = a_read_record,
         .reset_file_pointer = a_reset_file_pointer, .step_x = a_step_x, .step_y = a_step_y,
         .x_at_target = g_x_at_target, .x_homeward = g_x_homeward, .x_outward = g_x_outward,
         .y_at_target = g_y_at_target, .y_off_target = g_y_off_target, .on_instant = on_instant,
@@ -427,6 +442,7 @@ static result_t run_robot2(robot_t *r, int pcbs, uint32_t limit)
     result_t res;
     r->net = &net2;
     r->inject_eof = inject_eof2;
+    r->inject_more = inject_more2;
     r->now = now2;
     r->calling_duration = dur2;
     RUN_NET(robot2, ROBOT2, net2);
@@ -438,7 +454,7 @@ static result_t run_robot3(robot_t *r, int pcbs, uint32_t limit)
     const robot3_hooks_t hooks = {
         .user = r, .begin_move = a_begin_move, .closer = g_closer, .eject_pcb = a_eject_pcb,
         .feed_pcb = a_feed_pcb, .go_home = a_go_home, .no_collision = g_no_collision,
-        .not_at_home = g_not_at_home, .pick = a_pick, .place = a_place,
+        .not_at_home = g_not_at_home, .pick_component = a_pick, .place_component = a_place,
         .read_record = a_read_record, .reset_file_pointer = a_reset_file_pointer,
         .step_x = a_step_x, .step_y = a_step_y, .x_at_target = g_x_at_target,
         .x_collision = g_x_collision, .x_deadlock = g_x_deadlock, .x_homeward = g_x_homeward,
@@ -449,6 +465,7 @@ static result_t run_robot3(robot_t *r, int pcbs, uint32_t limit)
     result_t res;
     r->net = &net3;
     r->inject_eof = inject_eof3;
+    r->inject_more = inject_more3;
     r->now = now3;
     r->calling_duration = dur3;
     RUN_NET(robot3, ROBOT3, net3);

@@ -2,9 +2,10 @@
  *
  * The timed semantics of docs/runtime.md, section 2.  Enabling is incremental: when the
  * marking (or the pending tokens of a capacity place) of a place changes, only the
- * transitions listed for that place in inhibitor_mutex_dep_* are queued for a re-check, so
+ * transitions listed for that place in inhibitor_mutex_dep_* are re-checked, so
  * the cost of a firing grows with the transitions it affects, not with the net.  The
- * enabled transitions sit in a bitmap ordered by rank (priority, then declared order).
+ * enabled transitions sit in a two-level bitmap ordered by rank (priority, then declared
+ * order), so the first candidate is found with a few count-trailing-zeros.
  */
 #include "inhibitor_mutex.h"
 #include "pnl_prng.h"
@@ -75,7 +76,7 @@ static const uint8_t inhibitor_mutex_read_w[1] = {
     0
 };
 
-/* Place p's dependents (transitions to re-check when m[p] or pending[p] changes). */
+/* Place p's dependents (transitions re-checked when m[p] or pending[p] changes). */
 static const uint8_t inhibitor_mutex_dep_start[7] = {
     0, 1, 3, 5, 6, 7, 9
 };
@@ -179,41 +180,29 @@ static bool inhibitor_mutex_is_enabled(const inhibitor_mutex_t *s, uint32_t t)
     return true;
 }
 
-/* Queue the dependents of place p for a re-check. */
-static void inhibitor_mutex_touch(inhibitor_mutex_t *s, uint32_t p)
+/* Re-check transition t and update the enabled bitmap (by rank). */
+static void inhibitor_mutex_recheck(inhibitor_mutex_t *s, uint32_t t)
 {
-    uint32_t i;
-    for (i = inhibitor_mutex_dep_start[p]; i < inhibitor_mutex_dep_start[p + 1U]; i++) {
-        const uint32_t t = inhibitor_mutex_dep[i];
-        const uint32_t bit = (uint32_t)1U << (t & 31U);
-        if ((s->dirty_bits[t >> 5] & bit) == 0U) {
-            s->dirty_bits[t >> 5] |= bit;
-            s->dirty[s->n_dirty] = (uint8_t)t;
-            s->n_dirty++;
+    const uint32_t r = inhibitor_mutex_rank[t];
+    const uint32_t w = r >> 5;
+    const uint32_t bit = (uint32_t)1U << (r & 31U);
+    if (inhibitor_mutex_is_enabled(s, t)) {
+        s->enabled[w] |= bit;
+        s->summary[w >> 5] |= (uint32_t)1U << (w & 31U);
+    } else if ((s->enabled[w] & bit) != 0U) {
+        s->enabled[w] &= ~bit;
+        if (s->enabled[w] == 0U) {
+            s->summary[w >> 5] &= ~((uint32_t)1U << (w & 31U));
         }
     }
 }
 
-/* Re-check the queued transitions and update the enabled bitmap. */
-static void inhibitor_mutex_refresh(inhibitor_mutex_t *s)
+/* m[p] or pending[p] changed: re-check the transitions that depend on place p. */
+static void inhibitor_mutex_touch(inhibitor_mutex_t *s, uint32_t p)
 {
-    while (s->n_dirty > 0U) {
-        uint32_t t, r, w, bit;
-        s->n_dirty--;
-        t = s->dirty[s->n_dirty];
-        s->dirty_bits[t >> 5] &= ~((uint32_t)1U << (t & 31U));
-        r = inhibitor_mutex_rank[t];
-        w = r >> 5;
-        bit = (uint32_t)1U << (r & 31U);
-        if (inhibitor_mutex_is_enabled(s, t)) {
-            s->enabled[w] |= bit;
-            s->summary[w >> 5] |= (uint32_t)1U << (w & 31U);
-        } else if ((s->enabled[w] & bit) != 0U) {
-            s->enabled[w] &= ~bit;
-            if (s->enabled[w] == 0U) {
-                s->summary[w >> 5] &= ~((uint32_t)1U << (w & 31U));
-            }
-        }
+    uint32_t i;
+    for (i = inhibitor_mutex_dep_start[p]; i < inhibitor_mutex_dep_start[p + 1U]; i++) {
+        inhibitor_mutex_recheck(s, inhibitor_mutex_dep[i]);
     }
 }
 
@@ -227,7 +216,6 @@ static uint32_t inhibitor_mutex_select(inhibitor_mutex_t *s)
     uint32_t n_tied = 0U;
     int32_t top = 0;
     bool done = false;
-    inhibitor_mutex_refresh(s);
     for (sw = 0U; sw < 1U && !done; sw++) {
         uint32_t sbits = s->summary[sw];
         while (sbits != 0U && !done) {
@@ -473,16 +461,9 @@ int inhibitor_mutex_init(inhibitor_mutex_t *net, const inhibitor_mutex_hooks_t *
     }
     for (i = 0U; i < 1U; i++) {
         net->enabled[i] = 0U;
-        net->dirty_bits[i] = 0U;
     }
     for (i = 0U; i < 1U; i++) {
         net->summary[i] = 0U;
-    }
-    net->n_dirty = 0U;
-    for (i = 0U; i < 6U; i++) {
-        net->dirty_bits[i >> 5] |= (uint32_t)1U << (i & 31U);
-        net->dirty[net->n_dirty] = (uint8_t)i;
-        net->n_dirty++;
     }
     net->n_inflight = 0U;
     net->now = 0U;
@@ -497,7 +478,9 @@ int inhibitor_mutex_init(inhibitor_mutex_t *net, const inhibitor_mutex_hooks_t *
     net->policy = (uint8_t)policy;
     net->calling = (uint8_t)INHIBITOR_MUTEX_NO_TRANSITION;
     net->magic = INHIBITOR_MUTEX_MAGIC;
-    inhibitor_mutex_refresh(net);
+    for (i = 0U; i < 6U; i++) {
+        inhibitor_mutex_recheck(net, i);
+    }
     return INHIBITOR_MUTEX_OK;
 }
 
@@ -509,7 +492,10 @@ static int inhibitor_mutex_usable(const inhibitor_mutex_t *net)
     return net->fault;
 }
 
-int32_t inhibitor_mutex_step_limit(inhibitor_mutex_t *net, inhibitor_mutex_tick_t now, uint32_t limit)
+/* The instants up to `now` (wake = true: including an instant at `now` itself; false: only
+ * those before `now`, then the clock is set to `now` with that instant left pending). */
+static int32_t inhibitor_mutex_run_to(inhibitor_mutex_t *net, inhibitor_mutex_tick_t now, uint32_t limit,
+    bool wake)
 {
     int32_t total = 0;
     int rc = inhibitor_mutex_usable(net);
@@ -544,7 +530,9 @@ int32_t inhibitor_mutex_step_limit(inhibitor_mutex_t *net, inhibitor_mutex_tick_
             }
             net->fresh = 0U;
         }
-        if (net->n_inflight > 0U && !inhibitor_mutex_before(now, net->inflight[0].finish)) {
+        if (net->n_inflight > 0U
+            && (wake ? !inhibitor_mutex_before(now, net->inflight[0].finish)
+                     : inhibitor_mutex_before(net->inflight[0].finish, now))) {
             if (net->inflight[0].finish != net->now) {
                 net->now = net->inflight[0].finish;
                 net->instant_starts = 0U;
@@ -552,6 +540,10 @@ int32_t inhibitor_mutex_step_limit(inhibitor_mutex_t *net, inhibitor_mutex_tick_
         } else if (net->now != now) {
             net->now = now; /* the host's call is an instant of its own */
             net->instant_starts = 0U;
+            if (!wake) {
+                net->fresh = 1U; /* left to the next step */
+                break;
+            }
         } else {
             break;
         }
@@ -559,6 +551,16 @@ int32_t inhibitor_mutex_step_limit(inhibitor_mutex_t *net, inhibitor_mutex_tick_
     }
     net->busy = 0U;
     return total;
+}
+
+int32_t inhibitor_mutex_step_limit(inhibitor_mutex_t *net, inhibitor_mutex_tick_t now, uint32_t limit)
+{
+    return inhibitor_mutex_run_to(net, now, limit, true);
+}
+
+int32_t inhibitor_mutex_advance(inhibitor_mutex_t *net, inhibitor_mutex_tick_t now)
+{
+    return inhibitor_mutex_run_to(net, now, 0x7FFFFFFFU, false);
 }
 
 int32_t inhibitor_mutex_step(inhibitor_mutex_t *net, inhibitor_mutex_tick_t now)

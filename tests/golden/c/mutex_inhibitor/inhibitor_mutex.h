@@ -131,10 +131,7 @@ typedef struct inhibitor_mutex {
     inhibitor_mutex_inflight_t inflight[INHIBITOR_MUTEX_MAX_INFLIGHT]; /* binary min-heap on (finish, seq) */
     uint32_t enabled[1];   /* by rank: bit r set = transition of rank r enabled */
     uint32_t summary[1];  /* bit w set = enabled[w] != 0 */
-    uint32_t dirty_bits[1]; /* by index: transitions queued for re-check */
-    uint8_t dirty[6];
     uint8_t tied[6];     /* candidates of the top priority (policy RANDOM) */
-    uint8_t n_dirty;
     uint8_t n_inflight;
     inhibitor_mutex_tick_t now;
     uint32_t seq;
@@ -167,7 +164,14 @@ int32_t inhibitor_mutex_step(inhibitor_mutex_t *net, inhibitor_mutex_tick_t now)
  * next call (with the same `now`). */
 int32_t inhibitor_mutex_step_limit(inhibitor_mutex_t *net, inhibitor_mutex_tick_t now, uint32_t limit);
 
-/* Put `count` tokens into the `host in` place `place` (at the net's current time). */
+/* Run every instant before `now`, then set the clock to `now`, leaving the instant at `now`
+ * to the next step: inject/take made now happen at `now`.  A tick loop reads
+ *   advance(net, now); inject(...) / take(...); step(net, now);
+ * Returns how many firings started (>= 0), or a negative status. */
+int32_t inhibitor_mutex_advance(inhibitor_mutex_t *net, inhibitor_mutex_tick_t now);
+
+/* Put `count` tokens into the `host in` place `place`, at the net's clock (the `now` of the
+ * last step or advance); they are looked at by the next step. */
 int inhibitor_mutex_inject(inhibitor_mutex_t *net, inhibitor_mutex_place_t place, uint32_t count);
 
 /* Take up to `max` tokens from the `host out` place `place`; how many in *taken (may be

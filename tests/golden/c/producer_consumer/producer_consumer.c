@@ -2,9 +2,10 @@
  *
  * The timed semantics of docs/runtime.md, section 2.  Enabling is incremental: when the
  * marking (or the pending tokens of a capacity place) of a place changes, only the
- * transitions listed for that place in producer_consumer_dep_* are queued for a re-check, so
+ * transitions listed for that place in producer_consumer_dep_* are re-checked, so
  * the cost of a firing grows with the transitions it affects, not with the net.  The
- * enabled transitions sit in a bitmap ordered by rank (priority, then declared order).
+ * enabled transitions sit in a two-level bitmap ordered by rank (priority, then declared
+ * order), so the first candidate is found with a few count-trailing-zeros.
  */
 #include "producer_consumer.h"
 #include "pnl_prng.h"
@@ -79,7 +80,7 @@ static const uint8_t producer_consumer_post_consumed[4] = {
     1, 0, 1, 0
 };
 
-/* Place p's dependents (transitions to re-check when m[p] or pending[p] changes). */
+/* Place p's dependents (transitions re-checked when m[p] or pending[p] changes). */
 static const uint8_t producer_consumer_dep_start[6] = {
     0, 1, 2, 4, 5, 5
 };
@@ -187,41 +188,29 @@ static bool producer_consumer_is_enabled(const producer_consumer_t *s, uint32_t 
     return true;
 }
 
-/* Queue the dependents of place p for a re-check. */
-static void producer_consumer_touch(producer_consumer_t *s, uint32_t p)
+/* Re-check transition t and update the enabled bitmap (by rank). */
+static void producer_consumer_recheck(producer_consumer_t *s, uint32_t t)
 {
-    uint32_t i;
-    for (i = producer_consumer_dep_start[p]; i < producer_consumer_dep_start[p + 1U]; i++) {
-        const uint32_t t = producer_consumer_dep[i];
-        const uint32_t bit = (uint32_t)1U << (t & 31U);
-        if ((s->dirty_bits[t >> 5] & bit) == 0U) {
-            s->dirty_bits[t >> 5] |= bit;
-            s->dirty[s->n_dirty] = (uint8_t)t;
-            s->n_dirty++;
+    const uint32_t r = producer_consumer_rank[t];
+    const uint32_t w = r >> 5;
+    const uint32_t bit = (uint32_t)1U << (r & 31U);
+    if (producer_consumer_is_enabled(s, t)) {
+        s->enabled[w] |= bit;
+        s->summary[w >> 5] |= (uint32_t)1U << (w & 31U);
+    } else if ((s->enabled[w] & bit) != 0U) {
+        s->enabled[w] &= ~bit;
+        if (s->enabled[w] == 0U) {
+            s->summary[w >> 5] &= ~((uint32_t)1U << (w & 31U));
         }
     }
 }
 
-/* Re-check the queued transitions and update the enabled bitmap. */
-static void producer_consumer_refresh(producer_consumer_t *s)
+/* m[p] or pending[p] changed: re-check the transitions that depend on place p. */
+static void producer_consumer_touch(producer_consumer_t *s, uint32_t p)
 {
-    while (s->n_dirty > 0U) {
-        uint32_t t, r, w, bit;
-        s->n_dirty--;
-        t = s->dirty[s->n_dirty];
-        s->dirty_bits[t >> 5] &= ~((uint32_t)1U << (t & 31U));
-        r = producer_consumer_rank[t];
-        w = r >> 5;
-        bit = (uint32_t)1U << (r & 31U);
-        if (producer_consumer_is_enabled(s, t)) {
-            s->enabled[w] |= bit;
-            s->summary[w >> 5] |= (uint32_t)1U << (w & 31U);
-        } else if ((s->enabled[w] & bit) != 0U) {
-            s->enabled[w] &= ~bit;
-            if (s->enabled[w] == 0U) {
-                s->summary[w >> 5] &= ~((uint32_t)1U << (w & 31U));
-            }
-        }
+    uint32_t i;
+    for (i = producer_consumer_dep_start[p]; i < producer_consumer_dep_start[p + 1U]; i++) {
+        producer_consumer_recheck(s, producer_consumer_dep[i]);
     }
 }
 
@@ -235,7 +224,6 @@ static uint32_t producer_consumer_select(producer_consumer_t *s)
     uint32_t n_tied = 0U;
     int32_t top = 0;
     bool done = false;
-    producer_consumer_refresh(s);
     for (sw = 0U; sw < 1U && !done; sw++) {
         uint32_t sbits = s->summary[sw];
         while (sbits != 0U && !done) {
@@ -481,16 +469,9 @@ int producer_consumer_init(producer_consumer_t *net, const producer_consumer_hoo
     }
     for (i = 0U; i < 1U; i++) {
         net->enabled[i] = 0U;
-        net->dirty_bits[i] = 0U;
     }
     for (i = 0U; i < 1U; i++) {
         net->summary[i] = 0U;
-    }
-    net->n_dirty = 0U;
-    for (i = 0U; i < 2U; i++) {
-        net->dirty_bits[i >> 5] |= (uint32_t)1U << (i & 31U);
-        net->dirty[net->n_dirty] = (uint8_t)i;
-        net->n_dirty++;
     }
     net->n_inflight = 0U;
     net->now = 0U;
@@ -505,7 +486,9 @@ int producer_consumer_init(producer_consumer_t *net, const producer_consumer_hoo
     net->policy = (uint8_t)policy;
     net->calling = (uint8_t)PRODUCER_CONSUMER_NO_TRANSITION;
     net->magic = PRODUCER_CONSUMER_MAGIC;
-    producer_consumer_refresh(net);
+    for (i = 0U; i < 2U; i++) {
+        producer_consumer_recheck(net, i);
+    }
     return PRODUCER_CONSUMER_OK;
 }
 
@@ -517,7 +500,10 @@ static int producer_consumer_usable(const producer_consumer_t *net)
     return net->fault;
 }
 
-int32_t producer_consumer_step_limit(producer_consumer_t *net, producer_consumer_tick_t now, uint32_t limit)
+/* The instants up to `now` (wake = true: including an instant at `now` itself; false: only
+ * those before `now`, then the clock is set to `now` with that instant left pending). */
+static int32_t producer_consumer_run_to(producer_consumer_t *net, producer_consumer_tick_t now, uint32_t limit,
+    bool wake)
 {
     int32_t total = 0;
     int rc = producer_consumer_usable(net);
@@ -552,7 +538,9 @@ int32_t producer_consumer_step_limit(producer_consumer_t *net, producer_consumer
             }
             net->fresh = 0U;
         }
-        if (net->n_inflight > 0U && !producer_consumer_before(now, net->inflight[0].finish)) {
+        if (net->n_inflight > 0U
+            && (wake ? !producer_consumer_before(now, net->inflight[0].finish)
+                     : producer_consumer_before(net->inflight[0].finish, now))) {
             if (net->inflight[0].finish != net->now) {
                 net->now = net->inflight[0].finish;
                 net->instant_starts = 0U;
@@ -560,6 +548,10 @@ int32_t producer_consumer_step_limit(producer_consumer_t *net, producer_consumer
         } else if (net->now != now) {
             net->now = now; /* the host's call is an instant of its own */
             net->instant_starts = 0U;
+            if (!wake) {
+                net->fresh = 1U; /* left to the next step */
+                break;
+            }
         } else {
             break;
         }
@@ -567,6 +559,16 @@ int32_t producer_consumer_step_limit(producer_consumer_t *net, producer_consumer
     }
     net->busy = 0U;
     return total;
+}
+
+int32_t producer_consumer_step_limit(producer_consumer_t *net, producer_consumer_tick_t now, uint32_t limit)
+{
+    return producer_consumer_run_to(net, now, limit, true);
+}
+
+int32_t producer_consumer_advance(producer_consumer_t *net, producer_consumer_tick_t now)
+{
+    return producer_consumer_run_to(net, now, 0x7FFFFFFFU, false);
 }
 
 int32_t producer_consumer_step(producer_consumer_t *net, producer_consumer_tick_t now)

@@ -1,0 +1,173 @@
+"""Benchmark: the generated C against the interpreter, side by side in one run.
+
+1. Firings per second on the same nets (rings of timed transitions, the robot 3 net is
+   exercised by part 3), C compiled with ``-O2``, the interpreter without a trace.
+2. Step cost against net size: rings of 10 .. 10000 places with the same number of
+   tokens, so every instant has the same work; the C cost per firing should stay flat.
+3. The Fig. 8 sweep (3 lists x (Robot 1, Robot 2, Robot 3 with SD 0..7)): the C host
+   ``runtime/c/robot_host.c`` against ``pnl.runtime.robot.run_robot``.
+
+    python bench/bench_c.py            # all parts (about a minute)
+    python bench/bench_c.py --quick    # smaller sizes, no Fig. 8 in Python
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+BENCH_MAIN = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include "bench.h"
+
+static bench_t net;
+
+int main(int argc, char **argv)
+{
+    const uint32_t max_firings = (uint32_t)strtoul(argv[1], NULL, 10);
+    const int random = argc > 2 && argv[2][0] == 'r';
+    uint32_t fired = 0U;
+    bench_tick_t dl;
+    clock_t t0;
+    int32_t r;
+    if (bench_init(&net, NULL, 1U, random ? BENCH_POLICY_RANDOM : BENCH_POLICY_ORDER) != 0)
+        return 2;
+    t0 = clock();
+    /* one call runs every instant up to the limit, as Simulator.run(max_firings) does */
+    r = bench_step_limit(&net, 0x7FFFFFFFU, max_firings);
+    if (r >= 0) fired = (uint32_t)r;
+    (void)dl;
+    printf("%lu %.6f\n", (unsigned long)fired, (double)(clock() - t0) / CLOCKS_PER_SEC);
+    return r < 0 ? 1 : 0;
+}
+"""
+
+
+def ring(n_places: int, tokens: int):  # type: ignore[no-untyped-def]
+    """A ring of ``n_places`` places and timed transitions, ``tokens`` tokens spread out."""
+    from pnl.build import NetBuilder
+    from pnl.ir import Timing, TimingKind
+
+    b = NetBuilder("Ring")
+    step = max(1, n_places // tokens)
+    for i in range(n_places):
+        b.place(f"P{i}", initial=1 if i % step == 0 and i // step < tokens else 0)
+    for i in range(n_places):
+        b.transition(
+            f"T{i}",
+            pre={f"P{i}": 1},
+            post={f"P{(i + 1) % n_places}": 1},
+            timing=Timing(TimingKind.FIXED, delay=1 + i % 3),
+        )
+    return b.build()
+
+
+def compile_c(files: dict[str, str], main_c: str, out: Path, extra: list[str]) -> Path:
+    out.mkdir(parents=True, exist_ok=True)
+    for name, text in files.items():
+        (out / name).write_text(text)
+    (out / "main.c").write_text(main_c)
+    sources = [str(out / n) for n in files if n.endswith(".c")] + [str(out / "main.c")]
+    exe = out / "bench"
+    subprocess.run(
+        ["gcc", "-std=c99", "-O2", "-I", str(out), *sources, *extra, "-o", str(exe), "-lm"],
+        check=True,
+    )
+    return exe
+
+
+def rates(net, label: str, c_firings: int, py_firings: int, tmp: Path, policy: str) -> None:  # type: ignore[no-untyped-def]
+    """Firings per second of the generated C and of the interpreter on ``net``."""
+    from pnl.compiler.cgen import generate_c
+    from pnl.runtime.simulator import Simulator
+
+    d = tmp / f"n{len(list(tmp.iterdir()))}"
+    exe = compile_c(generate_c(net, prefix="bench", max_inflight=4096), BENCH_MAIN, d, [])
+    out = subprocess.run(
+        [str(exe), str(c_firings), policy], capture_output=True, text=True, check=True
+    )
+    fired, secs = out.stdout.split()
+    c_rate = int(fired) / max(float(secs), 1e-9)
+    sim = Simulator(net, policy=policy, seed=1)
+    t0 = time.perf_counter()
+    res = sim.run(max_firings=py_firings)
+    py_secs = time.perf_counter() - t0
+    py_rate = res.firings / max(py_secs, 1e-9)
+    print(
+        f"{label:<34} | C {c_rate / 1e6:6.2f} M firings/s ({1e9 / c_rate:6.1f} ns) "
+        f"| interpreter {py_rate / 1e3:7.1f} k/s ({1e6 / py_rate:5.2f} us) "
+        f"| C/interpreter {c_rate / py_rate:5.0f}x"
+    )
+
+
+def bench_fig8(tmp: Path, python_too: bool) -> None:
+    import pnl
+    from pnl.compiler.cgen import generate_c
+
+    dual = ROOT / "models" / "dual_arm"
+    csvs = [dual / f"components_{n}.csv" for n in (100, 200, 300)]
+    files: dict[str, str] = {}
+    nets = {i: pnl.load(str(dual / f"robot{i}.pnl")) for i in (1, 2, 3)}
+    for i, net in nets.items():
+        files.update(generate_c(net, prefix=f"robot{i}"))
+    host = (ROOT / "runtime" / "c" / "robot_host.c").read_text()
+    exe = compile_c(files, host, tmp / "robot", [])
+    t0 = time.perf_counter()
+    out = subprocess.run(
+        [str(exe), "sweep", "7", *map(str, csvs)], capture_output=True, text=True, check=True
+    )
+    c_secs = time.perf_counter() - t0
+    runs = len(out.stdout.splitlines())
+    line = f"Fig. 8 sweep ({runs} runs): C {c_secs:7.3f} s wall ({out.stderr.strip()})"
+    if python_too:
+        from pnl.runtime.robot.components import read_csv
+        from pnl.runtime.robot.run import run_robot
+
+        t0 = time.perf_counter()
+        for path in csvs:
+            comps = read_csv(path)
+            for robot, sds in ((1, [None]), (2, [None]), (3, list(range(8)))):
+                for sd in sds:
+                    run_robot(nets[robot], comps, sd)
+        py_secs = time.perf_counter() - t0
+        line += f" | Python {py_secs:7.2f} s | Python/C {py_secs / c_secs:6.0f}x"
+    print(line)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args()
+    if shutil.which("gcc") is None:
+        print("gcc is not installed", file=sys.stderr)
+        return 2
+    with tempfile.TemporaryDirectory(prefix="pnl-bench-c-") as d:
+        tmp = Path(d)
+        sizes = (10, 100, 1000) if args.quick else (10, 100, 1000, 10000)
+        c_n = 2_000_000 if args.quick else 20_000_000
+        py_n = 100_000 if args.quick else 300_000
+        print("-- firings per second and step cost against net size (same work per instant)")
+        for n in sizes:
+            rates(ring(n, 10), f"ring {n} places, 10 tokens", c_n, py_n, tmp, "order")
+        print("-- models of models/ (no host), policy random")
+        import pnl
+
+        for name in ("producer_consumer", "mutex_inhibitor"):
+            net = pnl.load(str(ROOT / "models" / f"{name}.pnl"))
+            rates(net, name, c_n, py_n, tmp, "random")
+        print("-- Fig. 8")
+        bench_fig8(tmp, python_too=not args.quick)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
