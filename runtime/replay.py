@@ -98,6 +98,8 @@ def _names_from_json(data: Any, prop: str | None) -> list[str]:
         return out
     if isinstance(data, dict):
         props = data.get("properties")
+        if prop is not None and isinstance(data.get(prop), dict) and not _is_property(props, prop):
+            return _names_from_json(data[prop], None)  # e.g. "deadlock_free" of pnlc verify
         if props is not None:
             return _names_from_properties(props, prop)
         for key in _LIST_KEYS:
@@ -112,6 +114,14 @@ def _names_from_json(data: Any, prop: str | None) -> list[str]:
             + " or 'properties')"
         )
     raise SimulationError("witness JSON must be a list of names or an object")
+
+
+def _is_property(props: Any, name: str) -> bool:
+    if isinstance(props, dict):
+        return name in props
+    if isinstance(props, list):
+        return any(isinstance(v, dict) and v.get("name") == name for v in props)
+    return False
 
 
 def _names_from_properties(props: Any, prop: str | None) -> list[str]:
@@ -152,10 +162,24 @@ def _names_from_properties(props: Any, prop: str | None) -> list[str]:
     )
 
 
+def is_abstract_step(name: str) -> bool:
+    """Is ``name`` a step of ``pnlc verify``'s abstraction (``T:start``, ``T:finish``,
+    ``host:fill:P``, ``host:drain:P``)?"""
+    return name.endswith((":start", ":finish")) or name.startswith(("host:fill:", "host:drain:"))
+
+
 def replay_witness(net: Net, names: list[str]) -> ReplayResult:
     """Replay ``names`` with :func:`pnl.firing.replay`.  Unknown names are a
     :class:`SimulationError`; a non-enabled step is a failed :class:`ReplayResult`."""
-    unknown = [n for n in names if n not in {t.name for t in net.transitions}]
+    known = {t.name for t in net.transitions}
+    unknown = [n for n in names if n not in known]
+    abstract = [n for n in unknown if is_abstract_step(n)]
+    if abstract:
+        raise SimulationError(
+            f"witness step {names.index(abstract[0]) + 1} ({abstract[0]}) is a step of the "
+            "verifier's untimed abstraction, not a transition: replay it with the "
+            "abstraction's rule (pnlc run --replay does, or pnl.compiler.verify.replay)"
+        )
     if unknown:
         raise SimulationError(
             f"witness names transitions that are not in net {net.name}: "

@@ -215,6 +215,38 @@ def test_witness_formats(tmp_path: Path) -> None:
         load_witness(str(tmp_path / "missing.json"))
 
 
+TIMED_PHILOSOPHERS = PHILOSOPHERS.replace(
+    "has_left, right -> eating;", "has_left, right -> eating delay 1;"
+)
+
+
+def test_replay_of_a_verify_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    model = write(tmp_path, "two.pnl", TIMED_PHILOSOPHERS)
+    report = {  # the shape of `pnlc verify --format json`
+        "model": "Two",
+        "deadlock_free": {"status": "unknown", "witness": ["a.TAKE_LEFT", "b.TAKE_LEFT"]},
+        "properties": [{"name": "safe", "status": "holds", "witness": None}],
+    }
+    path = tmp_path / "report.json"
+    path.write_text(json.dumps(report))
+    assert main(["run", model, "--replay", str(path), "--property", "deadlock_free"]) == 0
+    assert "all 2 steps enabled" in capsys.readouterr().out
+    assert main(["run", model, "--replay", str(path)]) == 2
+    assert "no property in the witness file has a witness" in capsys.readouterr().err
+    # steps of the verifier's abstraction: timed transitions split into start / finish
+    steps = "a.TAKE_LEFT,a.TAKE_RIGHT:start,a.TAKE_RIGHT:finish,a.PUT_DOWN"
+    assert main(["run", model, "--replay", steps]) == 0
+    assert "abstraction rule" in capsys.readouterr().out
+    assert main(["run", model, "--replay", "a.TAKE_LEFT,a.TAKE_RIGHT:start,a.PUT_DOWN"]) == 1
+    assert "step 3: a.PUT_DOWN is not enabled" in capsys.readouterr().out
+
+
+def test_replay_api_refuses_abstract_steps() -> None:
+    net = pnl.loads(TIMED_PHILOSOPHERS, "two.pnl")
+    with pytest.raises(SimulationError, match="step 2 \\(a.TAKE_RIGHT:start\\) is a step of"):
+        replay_witness(net, ["a.TAKE_LEFT", "a.TAKE_RIGHT:start"])
+
+
 def test_replay_api_reports_markings() -> None:
     net = pnl.loads(PHILOSOPHERS, "two.pnl")
     result = replay_witness(net, ["a.TAKE_LEFT", "a.TAKE_RIGHT", "a.PUT_DOWN"])

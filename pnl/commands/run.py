@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -32,6 +33,7 @@ from pnl.runtime import (
     load_witness,
     replay_witness,
 )
+from pnl.runtime.replay import ReplayResult, is_abstract_step
 from pnl.span import Source, Span
 
 DEFAULT_MAX_FIRINGS = 1_000_000
@@ -93,7 +95,11 @@ def run(args: argparse.Namespace) -> int:
 
 def _replay(net: Net, args: argparse.Namespace) -> int:
     names = load_witness(args.replay, args.property)
-    result = replay_witness(net, names)
+    known = {t.name for t in net.transitions}
+    if any(n not in known and is_abstract_step(n) for n in names):
+        result = _replay_abstract(net, names)
+    else:
+        result = replay_witness(net, names)
     if args.json:
         print(
             json.dumps(
@@ -113,6 +119,32 @@ def _replay(net: Net, args: argparse.Namespace) -> int:
     else:
         print(f"replay: net {net.name}: not replayable: {result.message}")
     return 0 if result.ok else 1
+
+
+def _replay_abstract(net: Net, names: list[str]) -> ReplayResult:
+    """A witness with ``T:start`` / ``T:finish`` / ``host:`` steps (``pnlc verify`` on a timed
+    or hosted model): replayed with the rule of the verifier's untimed abstraction."""
+    from pnl.compiler.verify import replay as abstract_replay
+
+    try:
+        seen = abstract_replay(net, names)
+    except ValueError as err:
+        match = re.match(r"step (\d+):", str(err))
+        step = int(match.group(1)) if match else len(names)
+        try:
+            visited = abstract_replay(net, names[: step - 1])
+        except ValueError:  # pragma: no cover - the prefix was enabled
+            visited = [net.initial_marking()]
+        message = f"{err} (abstraction rule: timed transitions split into start/finish)"
+        return ReplayResult(tuple(names), False, tuple(visited), step, message)
+    return ReplayResult(
+        tuple(names),
+        True,
+        tuple(seen),
+        None,
+        f"all {len(names)} steps enabled (abstraction rule: timed transitions split into "
+        f"start/finish); final marking {net.marking_text(seen[-1])}",
+    )
 
 
 def _run(net: Net, args: argparse.Namespace) -> int:
