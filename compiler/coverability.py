@@ -63,9 +63,16 @@ def coverability(
     capped = {p.index for p in net.places if p.capacity is not None}
     blocked = inhibited | capped
     accelerate = not blocked
-    trans = []
+    trans: list[
+        tuple[
+            tuple[tuple[int, int], ...],
+            tuple[tuple[int, int], ...],
+            tuple[tuple[int, int], ...],
+            tuple[int, ...],
+        ]
+    ] = []
     for t in net.transitions:
-        caps = []
+        caps: list[tuple[int, int]] = []
         if t.index not in uncapped:
             pre = dict(t.pre)
             for p, w in t.post:
@@ -92,7 +99,7 @@ def coverability(
     head = 0
 
     def path(i: int) -> list[int]:
-        out = []
+        out: list[int] = []
         while parent[i] >= 0:
             out.append(via[i])
             i = parent[i]
@@ -111,14 +118,14 @@ def coverability(
             )
             break
         m = nodes[head]
-        for ti, (need, inh, caps, delta) in enumerate(trans):
-            if any(m[p] != OMEGA and m[p] < w for p, w in need):
+        for ti, (t_need, t_inh, t_caps, t_delta) in enumerate(trans):
+            if any(m[p] != OMEGA and m[p] < w for p, w in t_need):
                 continue
-            if any(m[p] == OMEGA or m[p] >= w for p, w in inh):
+            if any(m[p] == OMEGA or m[p] >= w for p, w in t_inh):
                 continue
-            if any(m[p] == OMEGA or m[p] > lim for p, lim in caps):
+            if any(m[p] == OMEGA or m[p] > lim for p, lim in t_caps):
                 continue
-            new = [v if v == OMEGA else v + d for v, d in zip(m, delta, strict=True)]
+            new = [v if v == OMEGA else v + d for v, d in zip(m, t_delta, strict=True)]
             # look for a covered ancestor (the parent chain of `head`, head included)
             a = head
             anc_parent = head

@@ -48,8 +48,8 @@ def semiflows(
     cols = len(matrix[0]) if n else 0
     # each row: (equation part as dict col->val, combination part as dict var->coef, support)
     rows: list[tuple[dict[int, int], dict[int, int], int]] = []
-    for i, r in enumerate(matrix):
-        rows.append(({j: v for j, v in enumerate(r) if v}, {i: 1}, 1 << i))
+    for i, mrow in enumerate(matrix):
+        rows.append(({j: v for j, v in enumerate(mrow) if v}, {i: 1}, 1 << i))
     for j in range(cols):
         zero = [r for r in rows if j not in r[0]]
         pos = [r for r in rows if r[0].get(j, 0) > 0]
@@ -100,7 +100,7 @@ def semiflows(
         rows = zero + kept
         if len(rows) > max_rows:
             raise TooManySemiflows(f"more than {max_rows} candidate rows")
-    out = [_normal(r[1]) for r in rows]
+    out = [dict(sorted(_normal(r[1]).items())) for r in rows]
     out.sort(key=lambda d: sorted(d.items()))
     return out
 

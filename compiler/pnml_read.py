@@ -27,8 +27,10 @@ from __future__ import annotations
 
 import re
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import defusedxml.ElementTree as DET
 from defusedxml import DefusedXmlException
@@ -184,7 +186,7 @@ class _Reader:
             raw.finals.append(d)
 
 
-_TIMING = [
+_TIMING: list[tuple[re.Pattern[str], Callable[[tuple[str | Any, ...]], Timing]]] = [
     (re.compile(r"^delay (\d+)$"), lambda g: Timing(TimingKind.FIXED, delay=int(g[0]))),
     (
         re.compile(r"^delay (\d+) \+ exp\(([0-9.eE+-]+)\)$"),

@@ -53,7 +53,7 @@ def write_pnml(net: Net) -> tuple[str, list[str]]:
             attrs["host"] = p.host.value
             counts["host"] += 1
         if attrs:
-            ET.SubElement(el, "toolspecific", tool="pnl", version="1", **attrs)
+            ET.SubElement(el, "toolspecific", attrib={"tool": "pnl", "version": "1", **attrs})
     for t in net.transitions:
         el = ET.SubElement(page, "transition", id=tid[t.index])
         _label(el, "name", t.name)
@@ -71,7 +71,7 @@ def write_pnml(net: Net) -> tuple[str, list[str]]:
             attrs["action"] = str(t.action)
             counts["action"] += 1
         if attrs:
-            ET.SubElement(el, "toolspecific", tool="pnl", version="1", **attrs)
+            ET.SubElement(el, "toolspecific", attrib={"tool": "pnl", "version": "1", **attrs})
     k = 0
     for t in net.transitions:
         for arcs, kind, outgoing in (
@@ -80,12 +80,12 @@ def write_pnml(net: Net) -> tuple[str, list[str]]:
             (t.inhibit, "inhibitor", False),
             (t.read, "read", False),
         ):
-            for p, w in arcs:
-                src, dst = (tid[t.index], pid[p]) if outgoing else (pid[p], tid[t.index])
+            for q, w in arcs:
+                src, dst = (tid[t.index], pid[q]) if outgoing else (pid[q], tid[t.index])
                 attrs = {"id": f"a{k}", "source": src, "target": dst}
                 if kind != "normal":
                     attrs["type"] = kind
-                el = ET.SubElement(page, "arc", **attrs)
+                el = ET.SubElement(page, "arc", attrib=attrs)
                 k += 1
                 if w != 1:
                     _label(el, "inscription", str(w))

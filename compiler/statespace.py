@@ -97,7 +97,12 @@ def compile_net(
     """
     n_p, n_t = len(net.places), len(net.transitions)
     delta = np.zeros((n_t, n_p), dtype=np.int64)
-    need_i, need_v, inh_i, inh_v, cap_i, cap_v = [], [], [], [], [], []
+    need_i: list[IntArray] = []
+    need_v: list[IntArray] = []
+    inh_i: list[IntArray] = []
+    inh_v: list[IntArray] = []
+    cap_i: list[IntArray] = []
+    cap_v: list[IntArray] = []
     for t in net.transitions:
         need: dict[int, int] = {}
         for p, w in (*t.pre, *t.read):
@@ -261,7 +266,8 @@ class _Store:
         return self.arr[lo:hi].astype(np.int64)
 
     def take(self, idx: npt.NDArray[Any]) -> npt.NDArray[Any]:
-        return self.arr[idx]
+        out: npt.NDArray[Any] = self.arr[idx]
+        return out
 
     def final(self) -> npt.NDArray[Any]:
         return self.arr[: self.n].copy()
@@ -390,11 +396,14 @@ class VectorExplorer:
 
         def keys_of(rows: IntArray) -> npt.NDArray[np.uint64]:
             if packed and n_p:  # exact: every value fits its field (proven bounds)
-                return (rows @ weights).astype(np.uint64)
+                return np.asarray(rows @ weights).astype(np.uint64)
             if n_p == 0:
                 return np.zeros(rows.shape[0], dtype=np.uint64)
             with np.errstate(over="ignore"):
-                return (rows.astype(np.uint64) * coef).sum(axis=1, dtype=np.uint64)
+                out: npt.NDArray[np.uint64] = (rows.astype(np.uint64) * coef).sum(
+                    axis=1, dtype=np.uint64
+                )
+                return out
 
         store = _Store(n_p)
         init = net.initial.reshape(1, n_p)

@@ -251,10 +251,10 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
         for p in range(n_model):
             if p in a.host_places and a.model.places[p].host.value == "in":
                 continue
-            v = int(colmax[p])
-            upper[model_names[p]] = v
+            val = int(colmax[p])
+            upper[model_names[p]] = val
             if a.exact:
-                bounds[model_names[p]] = v
+                bounds[model_names[p]] = val
         bounded = Verdict(HOLDS, None, None)
         if not a.exact:
             bounded.reason = "bounds are upper bounds (state space of the abstraction)"

@@ -24,9 +24,11 @@ from pnl.span import Span
 def load_model(path: str, net: str | None = None) -> Net:
     """A ``.pnml`` file through the PNML reader, anything else through the front end."""
     if path.lower().endswith((".pnml", ".xml")):
-        return load_pnml(path)
+        pnml: Net = load_pnml(path)
+        return pnml
     try:
-        return pnl.load(path, net)
+        model: Net = pnl.load(path, net)
+        return model
     except OSError as e:
         raise PnlError([Diagnostic(Span(path, 0, 0, 0, 0), f"cannot read: {e.strerror}")]) from e
 
@@ -112,7 +114,8 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(report.to_json(), indent=1))
     else:
         print(render(report))
-    return report.exit_code()
+    code: int = report.exit_code()
+    return code
 
 
 def _line(name: str, v: Verdict, limit: int = 12) -> list[str]:
