@@ -1,0 +1,28 @@
+"""The examples in the docstrings of the analysis and PNML modules are tests too."""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+
+import pytest
+
+MODULES = [
+    "pnl.compiler.abstraction",
+    "pnl.compiler.statespace",
+    "pnl.compiler.coverability",
+    "pnl.compiler.invariants",
+    "pnl.compiler.liveness",
+    "pnl.compiler.predicates",
+    "pnl.compiler.verify",
+    "pnl.compiler.pnml_read",
+    "pnl.compiler.pnml_write",
+    "pnl.compiler.pnl_writer",
+]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_doctests(name: str) -> None:
+    result = doctest.testmod(importlib.import_module(name))
+    assert result.attempted > 0
+    assert result.failed == 0
