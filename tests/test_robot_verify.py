@@ -1,0 +1,34 @@
+"""``pnlc verify`` on the robot models: the verdicts recorded in docs/robot.md."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from pnl.cli import main
+
+MODELS = Path(__file__).resolve().parent.parent / "models" / "dual_arm"
+
+
+def _verify(name: str, capsys: pytest.CaptureFixture[str]) -> dict:  # type: ignore[type-arg]
+    main(["verify", "--no-progress", "--format", "json", str(MODELS / name)])
+    doc: dict = json.loads(capsys.readouterr().out)  # type: ignore[type-arg]
+    return doc
+
+
+@pytest.mark.parametrize("name", ["robot1.pnl", "robot2.pnl"])
+def test_bounded_and_deadlock_free(name: str, capsys: pytest.CaptureFixture[str]) -> None:
+    doc = _verify(name, capsys)
+    assert doc["complete"]
+    assert doc["bounded"]["status"] == "holds"
+    assert doc["deadlock_free"]["status"] == "holds"
+    props = {p["name"]: p["status"] for p in doc["properties"]}
+    assert props["no_deadlock"] == "holds" and props["controller_safe"] == "holds"
+
+
+def test_in_turns_mutual_exclusion(capsys: pytest.CaptureFixture[str]) -> None:
+    doc = _verify("robot2.pnl", capsys)
+    props = {p["name"]: p["status"] for p in doc["properties"]}
+    assert props["exclusive"] == "holds" and props["one_token"] == "holds"
