@@ -167,6 +167,17 @@ int main(void)
     CHECK(api_tokens(&a, API_PLACE_OUT, &n) == API_OK && n == 1U);
     CHECK(api_now(&a) == 3U);
 
+    /* advance: the instants before `now`, then the host's inject happens at `now` */
+    CHECK(api_advance(&a, 10U) == 0 && api_now(&a) == 10U);
+    CHECK(api_inject(&a, API_PLACE_IN, 1U) == API_OK);
+    CHECK(api_step(&a, 10U) == 1);
+    CHECK(api_next_deadline(&a, &dl) == 1 && dl == 15U);
+    CHECK(api_advance(&a, 15U) == 0);            /* the firing due at 15 is left to step */
+    CHECK(api_tokens(&a, API_PLACE_BUF, &n) == API_OK && n == 0U);
+    CHECK(api_step(&a, 15U) == 1);               /* ends MOVE, then EMIT fires */
+    CHECK(api_tokens(&a, API_PLACE_OUT, &n) == API_OK && n == 2U);
+    CHECK(api_advance(&a, 14U) == API_E_TIME);
+
     /* names */
     CHECK(strcmp(api_place_name(API_PLACE_IN), "IN") == 0);
     CHECK(strcmp(api_transition_name(API_TRANS_EMIT), "EMIT") == 0);

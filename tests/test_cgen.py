@@ -230,3 +230,18 @@ def test_cli_compile_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     err = capsys.readouterr().err
     assert "not a valid C identifier" in err and "is not a directory" in err
     assert "Traceback" not in err
+
+
+def test_cli_compile_survives_a_failing_bound_analysis(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import pnl.compiler.c_bounds as c_bounds
+
+    def broken(*_args: object) -> list[int | None]:
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(c_bounds, "proved_bounds", broken)
+    model = str(ROOT / "models" / "producer_consumer.pnl")
+    assert main(["compile", model, "-o", str(tmp_path)]) == 0
+    assert "warning: the bound analysis failed (RuntimeError: boom)" in capsys.readouterr().err
+    assert "uint16_t producer_consumer_tokens_t" in (tmp_path / "producer_consumer.h").read_text()

@@ -80,7 +80,15 @@ def run(args: argparse.Namespace) -> int:
             write_text_atomic(out, net_to_json(net))
             print(f"wrote {out}")
             return 0
-        bounds = proved_bounds(net, args.verify_timeout) if args.widths == "verify" else None
+        bounds = None
+        if args.widths == "verify":
+            try:
+                bounds = proved_bounds(net, args.verify_timeout)
+            except Exception as err:  # the widths are an optimisation: never fail on them
+                sys.stderr.write(
+                    f"pnlc compile: warning: the bound analysis failed ({type(err).__name__}: "
+                    f"{err}); token widths from declared capacities\n"
+                )
         files = generate_c(net, args.prefix, bounds, args.max_inflight)
         if args.driver:
             base = next(n[:-2] for n in files if n.endswith(".c"))
