@@ -14,8 +14,8 @@ from hypothesis import strategies as st
 
 from pnl.build import NetBuilder
 from pnl.firing import capacities, finish, is_enabled, start
-from pnl.ir import IMMEDIATE, Net, Timing, TimingKind
-from pnl.runtime import MemoryTrace, Prng, Simulator, ZenoError
+from pnl.ir import IMMEDIATE, HostCall, HostRole, Net, Timing, TimingKind, Transition
+from pnl.runtime import CapacityError, Host, MemoryTrace, Prng, Simulator, ZenoError
 
 
 class RefZeno(Exception):
@@ -224,3 +224,164 @@ def test_p_invariant_kept_counting_tokens_in_flight(net: Net, seed: int) -> None
             assert sum(sim.marking) + sum(sim.pending) == total
     except ZenoError:
         pass
+
+
+# ------------------------------------------------------------------ with a host
+
+
+def guard_answer(k: int, t_index: int, firings: int) -> bool:
+    return (firings + k + t_index) % 3 != 0
+
+
+class ScriptHost(Host):
+    """Guards answer from (argument, transition, firings so far); actions inject into the
+    place named by their argument when its capacity allows."""
+
+    def guard(self, call: HostCall, transition: Transition) -> bool:
+        assert self.sim is not None
+        return guard_answer(int(call.args[0]), transition.index, self.sim.firings)
+
+    def action(self, call: HostCall, transition: Transition) -> None:
+        assert self.sim is not None
+        try:
+            self.sim.inject(str(call.args[0]))
+        except CapacityError:
+            pass
+
+
+def reference_hosted(net: Net, seed: int, policy: str, until: int, cap: int) -> list[Any]:
+    rng = Prng(seed)
+    caps = capacities(net)
+    m = list(net.initial_marking())
+    pending = [0] * len(net.places)
+    flight: list[tuple[int, int, int]] = []
+    now, seq = 0, 0
+    out: list[Any] = []
+    while True:
+        flight.sort()
+        while flight and flight[0][0] <= now:
+            _, s, ti = flight.pop(0)
+            t = net.transitions[ti]
+            for p, w in t.post:
+                m[p] += w
+                pending[p] -= w
+            out.append(("end", now, s, t.name))
+        starts = 0
+        while True:
+            cands = [
+                t
+                for t in net.transitions
+                if is_enabled(t, m, caps, pending)
+                and (t.guard is None or guard_answer(int(t.guard.args[0]), t.index, seq))
+            ]
+            if not cands:
+                break
+            top = max(t.priority for t in cands)
+            tied = [t for t in cands if t.priority == top]
+            t = tied[0] if policy == "order" or len(tied) == 1 else tied[rng.below(len(tied))]
+            starts += 1
+            if starts > cap:
+                raise RefZeno
+            for p, w in t.pre:
+                m[p] -= w
+            s, seq = seq, seq + 1
+            if t.action is not None:
+                p = net.place_index(str(t.action.args[0]))
+                c = caps[p]
+                if c is None or m[p] + pending[p] + 1 <= c:
+                    m[p] += 1
+                    out.append(("inject", now, net.places[p].name))
+            tm = t.timing
+            if tm.kind is TimingKind.IMMEDIATE:
+                d = 0
+            elif tm.kind is TimingKind.FIXED:
+                d = tm.delay
+            elif tm.kind is TimingKind.EXPONENTIAL:
+                d = tm.delay + rng.exponential_ticks(tm.mean)
+            else:
+                d = rng.uniform_int(tm.low, tm.high)
+            if d == 0:
+                for p, w in t.post:
+                    m[p] += w
+                out.append(("fire", now, s, t.name))
+            else:
+                for p, w in t.post:
+                    pending[p] += w
+                flight.append((now + d, s, t.index))
+                out.append(("start", now, s, t.name, now + d))
+        if not flight:
+            return out
+        nxt = min(f for f, _, _ in flight)
+        if nxt > until:
+            return out
+        now = nxt
+
+
+@st.composite
+def hosted_nets(draw: st.DrawFn) -> Net:
+    base = draw(nets())
+    b = NetBuilder("hosted")
+    inputs = []
+    for p in base.places:
+        role = HostRole.INPUT if draw(st.integers(0, 2)) == 0 else HostRole.NONE
+        if role is HostRole.INPUT:
+            inputs.append(p.name)
+        b.place(p.name, p.initial, p.capacity, role)
+    names = [p.name for p in base.places]
+    for t in base.transitions:
+        guard = HostCall("g", (draw(st.integers(0, 2)),)) if draw(st.booleans()) else None
+        action = None
+        if inputs and draw(st.booleans()):
+            action = HostCall("feed", (draw(st.sampled_from(inputs)),))
+
+        def arcs(a: tuple[tuple[int, int], ...]) -> dict[str, int]:
+            return {names[p]: w for p, w in a}
+
+        b.transition(
+            t.name,
+            arcs(t.pre),
+            arcs(t.post),
+            arcs(t.inhibit),
+            arcs(t.read),
+            t.timing,
+            t.priority,
+            guard,
+            action,
+        )
+    return b.build()
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    net=hosted_nets(),
+    seed=st.integers(0, 2**64 - 1),
+    policy=st.sampled_from(["order", "random"]),
+    until=st.integers(0, 20),
+)
+def test_guards_and_actions_same_trace_as_the_reference(
+    net: Net, seed: int, policy: str, until: int
+) -> None:
+    cap = 40
+    try:
+        expected: list[Any] | None = reference_hosted(net, seed, policy, until, cap)
+    except RefZeno:
+        expected = None
+    trace = MemoryTrace()
+    sim = Simulator(
+        net, host=ScriptHost(), seed=seed, policy=policy, max_firings_per_instant=cap, trace=trace
+    )
+    try:
+        sim.run(until=until)
+    except ZenoError:
+        assert expected is None
+        return
+    assert expected is not None
+    got: list[Any] = []
+    for r in trace.records:
+        if r["event"] == "start":
+            got.append(("start", r["time"], r["seq"], r["transition"], r["finish"]))
+        elif r["event"] in ("fire", "end"):
+            got.append((r["event"], r["time"], r["seq"], r["transition"]))
+        elif r["event"] == "inject":
+            got.append(("inject", r["time"], r["place"]))
+    assert got == expected
