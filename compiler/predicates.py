@@ -26,8 +26,12 @@ _OPS = {
 }
 
 
-def holds_on(pred: Predicate, markings: npt.NDArray[Any]) -> npt.NDArray[np.bool_]:
-    """A boolean per row of ``markings`` (one marking per row, places as columns)."""
+def holds_on(pred: Predicate, markings: Any) -> npt.NDArray[np.bool_]:
+    """A boolean per row of ``markings`` (one marking per row, places as columns).
+
+    ``markings`` is a 2-d array or anything with ``.shape`` and ``[:, p]`` column access
+    (:class:`pnl.compiler.statespace.ColumnView`).
+    """
     n = markings.shape[0]
     if isinstance(pred, Compare):
         total = np.zeros(n, dtype=np.int64)

@@ -160,7 +160,7 @@ class StateSpace:
     """The result of an exploration (possibly partial: see ``complete`` and ``reason``)."""
 
     net: CompiledNet
-    markings: npt.NDArray[Any]  # (n, P), BFS order, smallest integer dtype
+    data: npt.NDArray[Any]  # (n, P) markings, or (n, words) packed by `layout`; BFS order
     parent: npt.NDArray[np.int32]  # -1 for the initial marking
     via: npt.NDArray[np.int32]  # transition from the parent
     n_edges: int  # (marking, transition) firings from explored markings
@@ -173,10 +173,47 @@ class StateSpace:
     explored: int = 0  # markings whose successors were all computed
     depth: int = 0
     stats: dict[str, int] = field(default_factory=dict)
+    layout: Layout | None = None
+    _dense: npt.NDArray[Any] | None = field(default=None, repr=False)
 
     @property
     def n_states(self) -> int:
-        return int(self.markings.shape[0])
+        return int(self.data.shape[0])
+
+    @property
+    def markings(self) -> npt.NDArray[Any]:
+        """All markings as a dense ``(n, P)`` array (unpacked once, on first use)."""
+        if self.layout is None:
+            return self.data
+        if self._dense is None:
+            self._dense = self.layout.unpack(self.data)
+        return self._dense
+
+    def column(self, p: int) -> npt.NDArray[Any]:
+        """The tokens of place ``p`` in every marking (no full unpacking)."""
+        if self.layout is None:
+            col: npt.NDArray[Any] = self.data[:, p]
+            return col
+        return self.layout.column(self.data, p)
+
+    def rows(self, idx: npt.NDArray[Any]) -> npt.NDArray[Any]:
+        """The markings with indices ``idx`` as a dense array."""
+        if self.layout is None:
+            out: npt.NDArray[Any] = self.data[idx]
+            return out
+        return self.layout.unpack(self.data[idx])
+
+    def column_max(self) -> npt.NDArray[np.int64]:
+        """The largest token count of every place."""
+        n_p = self.net.n_places
+        if self.n_states == 0:
+            return np.zeros(n_p, dtype=np.int64)
+        return np.array([int(self.column(p).max()) for p in range(n_p)], dtype=np.int64)
+
+    @property
+    def view(self) -> ColumnView:
+        """Column access for :func:`pnl.compiler.predicates.holds_on` without unpacking."""
+        return ColumnView(self)
 
     def path(self, i: int) -> list[int]:
         """The transitions of a shortest firing sequence from the initial marking to ``i``."""
@@ -188,11 +225,11 @@ class StateSpace:
         return out
 
     def marking(self, i: int) -> tuple[int, ...]:
-        return tuple(int(v) for v in self.markings[i])
+        return tuple(int(v) for v in self.rows(np.array([i]))[0])
 
     def bytes_per_state(self) -> float:
         """Bytes held per stored state (markings, keys, BFS links; edges excluded)."""
-        total = self.markings.nbytes + self.parent.nbytes + self.via.nbytes
+        total = self.data.nbytes + self.parent.nbytes + self.via.nbytes
         total += self.stats.get("index_bytes", 0)
         return total / max(1, self.n_states)
 
@@ -207,8 +244,9 @@ class StateSpace:
         if self.edges is None:
             raise ValueError("the edges were not stored (budget); re-explore with keep_edges")
         g = nx.MultiDiGraph()
+        dense = self.markings
         for i in range(self.n_states):
-            g.add_node(i, marking=self.marking(i))
+            g.add_node(i, marking=tuple(int(v) for v in dense[i]))
         src, dst, tr = self.edges
         labels = self.net.labels
         g.add_edges_from(
@@ -216,6 +254,20 @@ class StateSpace:
             for s, d, t in zip(src, dst, tr, strict=True)
         )
         return g
+
+
+class ColumnView:
+    """``view[:, p]`` is a column and ``view.shape`` the shape, as for a dense array."""
+
+    def __init__(self, ss: StateSpace) -> None:
+        self.ss = ss
+        self.shape = (ss.n_states, ss.net.n_places)
+
+    def __getitem__(self, key: tuple[slice, int]) -> npt.NDArray[Any]:
+        rows, p = key
+        if rows != slice(None):
+            raise IndexError("only whole columns: view[:, p]")
+        return self.ss.column(p)
 
 
 class HashCollision(Exception):
@@ -264,6 +316,86 @@ class _Store:
 
     def rows(self, lo: int, hi: int) -> IntArray:
         return self.arr[lo:hi].astype(np.int64)
+
+    def take(self, idx: npt.NDArray[Any]) -> npt.NDArray[Any]:
+        out: npt.NDArray[Any] = self.arr[idx]
+        return out
+
+    def final(self) -> npt.NDArray[Any]:
+        return self.arr[: self.n].copy()
+
+
+class Layout:
+    """Bit fields for markings whose every place has a proven bound.
+
+    Each place gets ``bit_length(bound)`` bits inside one 64-bit word (a field never straddles
+    two words, and a word holds at most 63 bits so that packing in int64 cannot overflow).
+
+    >>> lay = Layout([1, 5, 1])
+    >>> w = lay.pack(np.array([[1, 5, 0]]))
+    >>> lay.words, lay.unpack(w).tolist()
+    (1, [[1, 5, 0]])
+    """
+
+    def __init__(self, bounds: Sequence[int]) -> None:
+        self.n_places = len(bounds)
+        self.word: list[int] = []
+        self.shift: list[int] = []
+        self.mask: list[int] = []
+        used = 0
+        w = 0
+        for b in bounds:
+            width = max(1, int(b).bit_length())
+            if used + width > 63:
+                w += 1
+                used = 0
+            self.word.append(w)
+            self.shift.append(used)
+            self.mask.append((1 << width) - 1)
+            used += width
+        self.words = w + 1 if bounds else 0
+        self._groups: list[tuple[IntArray, IntArray]] = []
+        for k in range(self.words):
+            ps = [p for p in range(self.n_places) if self.word[p] == k]
+            weights = [1 << self.shift[p] for p in ps]
+            self._groups.append((np.array(ps, dtype=np.int64), np.array(weights, dtype=np.int64)))
+
+    def pack(self, rows: IntArray) -> npt.NDArray[np.uint64]:
+        out = np.empty((rows.shape[0], self.words), dtype=np.uint64)
+        for k, (ps, weights) in enumerate(self._groups):
+            out[:, k] = np.asarray(rows[:, ps] @ weights).astype(np.uint64)
+        return out
+
+    def column(self, words: npt.NDArray[np.uint64], p: int) -> IntArray:
+        col = (words[:, self.word[p]] >> np.uint64(self.shift[p])) & np.uint64(self.mask[p])
+        return col.astype(np.int64)
+
+    def unpack(self, words: npt.NDArray[np.uint64]) -> IntArray:
+        out = np.empty((words.shape[0], self.n_places), dtype=np.int64)
+        for p in range(self.n_places):
+            out[:, p] = self.column(words, p)
+        return out
+
+
+class _PackedStore:
+    """A growable (n, words) array of packed markings (see :class:`Layout`)."""
+
+    def __init__(self, layout: Layout) -> None:
+        self.layout = layout
+        self.arr: npt.NDArray[np.uint64] = np.zeros((1024, layout.words), dtype=np.uint64)
+        self.n = 0
+
+    def append(self, words: npt.NDArray[Any]) -> None:
+        k = words.shape[0]
+        if self.n + k > self.arr.shape[0]:
+            new = np.zeros((max(2 * self.arr.shape[0], self.n + k), self.layout.words), np.uint64)
+            new[: self.n] = self.arr[: self.n]
+            self.arr = new
+        self.arr[self.n : self.n + k] = words
+        self.n += k
+
+    def rows(self, lo: int, hi: int) -> IntArray:
+        return self.layout.unpack(self.arr[lo:hi])
 
     def take(self, idx: npt.NDArray[Any]) -> npt.NDArray[Any]:
         out: npt.NDArray[Any] = self.arr[idx]
@@ -386,29 +518,34 @@ class VectorExplorer:
         rng = np.random.default_rng(self.seed)
         coef = rng.integers(1, 2**63, size=n_p, dtype=np.uint64) * np.uint64(2) + np.uint64(1)
 
-        packed = False
-        if net.bounds is not None:
-            widths = [max(1, int(b).bit_length()) for b in net.bounds]
-            if sum(widths) <= 63:
-                packed = True
-                shifts = np.cumsum([0] + widths[:-1]).astype(np.int64)
-                weights = np.left_shift(np.int64(1), shifts).astype(np.int64)
+        layout: Layout | None = None
+        if net.bounds is not None and n_p:
+            layout = Layout(net.bounds)
+        exact = layout is not None and layout.words == 1  # the key is the marking itself
+        wcoef = rng.integers(1, 2**63, size=max(1, layout.words if layout else 1), dtype=np.uint64)
+        wcoef = wcoef * np.uint64(2) + np.uint64(1)
 
-        def keys_of(rows: IntArray) -> npt.NDArray[np.uint64]:
-            if packed and n_p:  # exact: every value fits its field (proven bounds)
-                return np.asarray(rows @ weights).astype(np.uint64)
+        def encode(rows: IntArray) -> tuple[npt.NDArray[np.uint64], npt.NDArray[Any]]:
+            """(64-bit keys, what the store keeps) for a batch of markings."""
             if n_p == 0:
-                return np.zeros(rows.shape[0], dtype=np.uint64)
+                return np.zeros(rows.shape[0], dtype=np.uint64), rows
             with np.errstate(over="ignore"):
+                if layout is not None:
+                    words = layout.pack(rows)
+                    if exact:
+                        return words[:, 0].copy(), words
+                    wk: npt.NDArray[np.uint64] = (words * wcoef).sum(axis=1, dtype=np.uint64)
+                    return wk, words
                 out: npt.NDArray[np.uint64] = (rows.astype(np.uint64) * coef).sum(
                     axis=1, dtype=np.uint64
                 )
-                return out
+                return out, rows
 
-        store = _Store(n_p)
+        store: _Store | _PackedStore = _PackedStore(layout) if layout else _Store(n_p)
         init = net.initial.reshape(1, n_p)
-        store.append(init)
-        index = _Index(keys_of(init), np.zeros(1, dtype=np.int32))
+        init_key, init_pay = encode(init)
+        store.append(init_pay)
+        index = _Index(init_key, np.zeros(1, dtype=np.int32))
         parents = _Grow(np.int32)
         vias = _Grow(np.int32)
         parents.append(np.array([-1], dtype=np.int32))
@@ -499,25 +636,25 @@ class VectorExplorer:
                 tr = ts.astype(tdtype)
                 if int(cand.min()) < 0:
                     raise AssertionError("negative marking: compiled net is inconsistent")
-                keys = keys_of(cand)
+                keys, payload = encode(cand)
                 found, hit_idx = index.lookup(keys)
                 dst = np.empty(keys.size, dtype=np.int32)
                 if found.any():
                     fidx = hit_idx[found]
-                    if not packed and not np.array_equal(store.take(fidx), cand[found]):
+                    if not exact and not np.array_equal(store.take(fidx), payload[found]):
                         raise HashCollision("collision with a stored marking")
                     dst[found] = fidx
                 newm = ~found
                 if newm.any():
                     nk = keys[newm]
-                    nc = cand[newm]
+                    nc = payload[newm]
                     order = np.argsort(nk, kind="stable")
                     sk = nk[order]
                     first = np.ones(sk.size, dtype=bool)
                     first[1:] = sk[1:] != sk[:-1]
                     group = np.cumsum(first) - 1  # group id in sorted order
                     heads = order[first]  # candidate position of each group's first member
-                    if not packed and not np.array_equal(nc[order], nc[heads[group]]):
+                    if not exact and not np.array_equal(nc[order], nc[heads[group]]):
                         raise HashCollision("collision inside a frontier chunk")
                     # number the groups by first appearance, for a deterministic BFS order
                     appear = np.argsort(heads, kind="stable")
@@ -530,7 +667,6 @@ class VectorExplorer:
                         complete = False
                         reason = f"state budget of {max_states} markings reached"
                     base = store.n
-                    new_dst = np.full(nk.size, -1, dtype=np.int64)
                     inv = np.empty(nk.size, dtype=np.int64)
                     inv[order] = group
                     new_dst = rank[inv] + base
@@ -566,7 +702,7 @@ class VectorExplorer:
             if not complete:
                 break
 
-        markings = store.final()
+        data = store.final()
         parent = parents.final()
         via = vias.final()
         edges = None
@@ -576,12 +712,12 @@ class VectorExplorer:
                 np.concatenate(e_dst) if e_dst else np.zeros(0, np.int32),
                 np.concatenate(e_tr).astype(np.int32) if e_tr else np.zeros(0, np.int32),
             )
-        if complete and explored < markings.shape[0]:
+        if complete and explored < data.shape[0]:
             complete = False
             reason = reason or "exploration stopped early"
         return StateSpace(
             net=net,
-            markings=markings,
+            data=data,
             parent=parent,
             via=via,
             n_edges=n_edges,
@@ -597,6 +733,7 @@ class VectorExplorer:
                 "index_bytes": index.nbytes,
                 "edges_dropped": int(budget.keep_edges and edges is None and complete),
             },
+            layout=layout,
         )
 
 

@@ -236,7 +236,7 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
     # ---------------------------------------------------------------- bounds
     bounds: dict[str, int | None] = {n: None for n in model_names}
     upper: dict[str, int | None] = {n: None for n in model_names}
-    colmax = ss.markings.max(axis=0) if ss.n_states else np.zeros(len(names), dtype=np.int64)
+    colmax = ss.column_max()
     for p in range(n_model):
         if p in structural:
             upper[model_names[p]] = structural[p]
@@ -300,12 +300,13 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
 
     # ---------------------------------------------------------------- deadlocks
     finals = a.model.finals
-    m_model = ss.markings[:, :n_model]
 
     def final_mask(idx: np.ndarray) -> np.ndarray:
         ok = np.zeros(idx.size, dtype=bool)
-        for f in finals:
-            ok |= holds_on(f.predicate, m_model[idx])
+        if finals and idx.size:
+            rows = ss.rows(idx)
+            for f in finals:
+                ok |= holds_on(f.predicate, rows)
         return ok
 
     dead = ss.dead
@@ -422,7 +423,7 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
             props.append((prop.name, origin, deadlock))
             continue
         assert prop.predicate is not None
-        mask = holds_on(prop.predicate, m_model)
+        mask = holds_on(prop.predicate, ss.view)
         text = predicate_text(prop.predicate, model_names)
         if host_read:
             props.append(
