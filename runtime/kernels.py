@@ -41,7 +41,9 @@ them, so the generated code stays linear in the size of the net.
 from __future__ import annotations
 
 import bisect
+import weakref
 from collections.abc import Callable, Sequence
+from types import CodeType
 
 from pnl.ir import Net, TimingKind, Transition
 
@@ -59,30 +61,15 @@ class Kernels:
         self.pd: list[int] = [0] * n_p  # pending, maintained on capacity-bounded places only
         self.en: list[bool] = [False] * n_t
         self.cands: list[int] = []  # mode "list": sorted ranks of the enabled transitions
-        caps = [p.capacity for p in net.places]
-        readers: list[set[int]] = [set() for _ in range(n_p)]
-        for t in net.transitions:
-            for p, _ in (*t.pre, *t.read, *t.inhibit):
-                readers[p].add(t.index)
-            for p, _ in t.post:
-                if caps[p] is not None:
-                    readers[p].add(t.index)
-        conds = [_condition(net, u, caps) for u in range(n_t)]
-
         self.check: list[Callable[[], None]] = []
         self.consume: list[Callable[[], None]] = []
         self.produce: list[Callable[[], None]] = []
         self.finish: list[Callable[[], None]] = []
         self.fire: list[Callable[[], None]] = []
         self.promise: list[Callable[[], None] | None] = []
-        sources: list[str] = []
-        # one compiled unit per chunk of transitions: compiling one huge function is
-        # superlinear in CPython; chunks keep the set-up time linear in the net size
-        for lo in range(0, n_t, _CHUNK):
-            hi = min(n_t, lo + _CHUNK)
-            code = _chunk_source(net, lo, hi, readers, conds, self.rank, caps)
+        for code in _compiled(net, self.rank):
             namespace: dict[str, object] = {}
-            exec(compile(code, f"<pnl kernels {net.name} {lo}-{hi - 1}>", "exec"), namespace)
+            exec(code, namespace)
             make = namespace["_make"]
             assert callable(make)
             k, c, p, f, i, q = make(
@@ -101,10 +88,52 @@ class Kernels:
             self.finish.extend(f)
             self.fire.extend(i)
             self.promise.extend(q)
-            sources.append(code)
-        self.source = "\n".join(sources)
         for check in self.check:
             check()
+
+
+def kernel_source(net: Net, rank: Sequence[int]) -> list[str]:
+    """The generated Python source, one unit per chunk of :data:`_CHUNK` transitions.
+
+    Compiling one huge function is superlinear in CPython; chunks keep the
+    set-up time linear in the size of the net.
+    """
+    n_p, n_t = len(net.places), len(net.transitions)
+    caps = [p.capacity for p in net.places]
+    readers: list[set[int]] = [set() for _ in range(n_p)]
+    for t in net.transitions:
+        for p, _ in (*t.pre, *t.read, *t.inhibit):
+            readers[p].add(t.index)
+        for p, _ in t.post:
+            if caps[p] is not None:
+                readers[p].add(t.index)
+    conds = [_condition(net, u, caps) for u in range(n_t)]
+    return [
+        _chunk_source(net, lo, min(n_t, lo + _CHUNK), readers, conds, rank, caps)
+        for lo in range(0, n_t, _CHUNK)
+    ]
+
+
+# Compiled kernels of the last few nets, so that many runs of one net (seeds, experiments)
+# compile once.  Keyed by id(net), checked by a weak reference: a dead or different net
+# with a reused id is never served.
+_CACHE: dict[int, tuple[weakref.ref[Net], tuple[int, ...], list[CodeType]]] = {}
+_CACHE_SIZE = 8
+
+
+def _compiled(net: Net, rank: Sequence[int]) -> list[CodeType]:
+    key = id(net)
+    hit = _CACHE.get(key)
+    if hit is not None and hit[0]() is net and hit[1] == tuple(rank):
+        return hit[2]
+    codes = [
+        compile(src, f"<pnl kernels {net.name} #{i}>", "exec")
+        for i, src in enumerate(kernel_source(net, rank))
+    ]
+    if len(_CACHE) >= _CACHE_SIZE:
+        _CACHE.pop(next(iter(_CACHE)))
+    _CACHE[key] = (weakref.ref(net), tuple(rank), codes)
+    return codes
 
 
 def _chunk_source(

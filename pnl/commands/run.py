@@ -34,7 +34,7 @@ from pnl.runtime import (
     replay_witness,
 )
 from pnl.runtime.replay import ReplayResult, is_abstract_step
-from pnl.span import Source, Span
+from pnl.span import NO_SPAN, Source, Span
 
 DEFAULT_MAX_FIRINGS = 1_000_000
 
@@ -46,7 +46,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         description="Run a .pnl model (without host connections) with the timed interpreter, "
         "or replay a firing sequence with --replay.",
     )
-    p.add_argument("model", help=".pnl file")
+    p.add_argument("model", help=".pnl or .pnml file")
     p.add_argument("--net", help="the root net to use when the file has several")
     p.add_argument("--until", type=int, metavar="T", help="stop at time T (ticks)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="PRNG seed (default 0)")
@@ -82,8 +82,18 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.set_defaults(func=run)
 
 
+def _load(path: str, net: str | None) -> Net:
+    """A ``.pnml`` file through the PNML reader, anything else through the front end."""
+    if path.lower().endswith((".pnml", ".xml")):
+        from pnl.compiler.pnml_read import load_pnml
+
+        loaded: Net = load_pnml(path)
+        return loaded
+    return pnl.load(path, net)
+
+
 def run(args: argparse.Namespace) -> int:
-    net = pnl.load(args.model, args.net)
+    net = _load(args.model, args.net)
     try:
         if args.replay is not None:
             return _replay(net, args)
@@ -165,7 +175,11 @@ def _run(net: Net, args: argparse.Namespace) -> int:
     max_firings = args.max_firings
     if max_firings is None and args.until is None:
         max_firings = DEFAULT_MAX_FIRINGS
-    trace = JsonlTrace(args.trace) if args.trace else None
+    try:
+        trace = JsonlTrace(args.trace) if args.trace else None
+    except OSError as err:
+        _fail(f"cannot write the trace {args.trace}: {err.strerror or err}", NO_SPAN)
+        return 2
     try:
         sim = Simulator(
             net,
