@@ -254,3 +254,24 @@ def test_replay_api_reports_markings() -> None:
     assert result.markings[0] == result.markings[-1] == net.initial_marking()
     bad = replay_witness(net, ["a.TAKE_RIGHT"])
     assert not bad.ok and bad.failed_step == 1 and len(bad.markings) == 1
+
+
+def test_run_a_pnml_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from conftest import CORPUS
+
+    path = CORPUS / "mcc" / "Philosophers-PT-000005" / "model.pnml"
+    if not path.is_file():
+        pytest.skip("the public corpus (../shared/corpus) is not present")
+    # untimed and not deadlock-free: the seeded random run may die; it must stop cleanly
+    assert main(["run", str(path), "--policy", "random", "--max-firings", "300", "-q"]) == 0
+    assert "run: net" in capsys.readouterr().out
+
+
+def test_unwritable_trace_is_a_clean_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    model = write(tmp_path, "loop.pnl", LOOP)
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    assert main(["run", model, "--max-firings", "3", "--trace", str(blocker / "t.jsonl")]) == 2
+    assert "cannot write the trace" in capsys.readouterr().err
