@@ -258,6 +258,8 @@ class CView:
     any_uniform: bool
     any_guard: bool
     any_action: bool
+    any_read: bool
+    any_inhibit: bool
 
     @property
     def n_places(self) -> int:
@@ -502,7 +504,9 @@ def build_view(
         "read": _csr([t.read for t in net.transitions]),
     }
     arc_tables = tuple(
-        CArcTable(name, c.start, _padded(c.items), _padded(c.weights)) for name, c in csrs.items()
+        CArcTable(name, c.start, _padded(c.items), _padded(c.weights))
+        for name, c in csrs.items()
+        if name in ("pre", "post") or c.items  # read / inhibit tables only when used
     )
     consumed: list[int] = []
     for t in net.transitions:
@@ -555,4 +559,6 @@ def build_view(
         any_uniform=any(t.timing.kind is TimingKind.UNIFORM for t in timed),
         any_guard=any(t.guard is not None for t in net.transitions),
         any_action=any(t.action is not None for t in net.transitions),
+        any_read=any(t.read for t in net.transitions),
+        any_inhibit=any(t.inhibit for t in net.transitions),
     )

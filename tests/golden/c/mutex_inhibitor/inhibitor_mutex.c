@@ -66,15 +66,6 @@ static const uint8_t inhibitor_mutex_inhibit_place[3] = {
 static const uint8_t inhibitor_mutex_inhibit_w[3] = {
     1, 1, 1
 };
-static const uint8_t inhibitor_mutex_read_start[7] = {
-    0, 0, 0, 0, 0, 0, 0
-};
-static const uint8_t inhibitor_mutex_read_place[1] = {
-    0
-};
-static const uint8_t inhibitor_mutex_read_w[1] = {
-    0
-};
 
 /* Place p's dependents (transitions re-checked when m[p] or pending[p] changes). */
 static const uint8_t inhibitor_mutex_dep_start[7] = {
@@ -121,12 +112,12 @@ static const char *const inhibitor_mutex_transition_names[6] = {
 /* ------------------------------------------------------------------ small helpers */
 
 /* a is earlier than b, modulo 2^32 (valid while they are less than 2^31 apart). */
-static bool inhibitor_mutex_before(uint32_t a, uint32_t b)
+static inline bool inhibitor_mutex_before(uint32_t a, uint32_t b)
 {
     return (uint32_t)(a - b) > 0x7FFFFFFFU;
 }
 
-static unsigned inhibitor_mutex_ctz(uint32_t x)
+static inline unsigned inhibitor_mutex_ctz(uint32_t x)
 {
 #if defined(__GNUC__) || defined(__clang__)
     return (unsigned)__builtin_ctz(x);
@@ -140,7 +131,7 @@ static unsigned inhibitor_mutex_ctz(uint32_t x)
 #endif
 }
 
-static void inhibitor_mutex_emit(inhibitor_mutex_t *s, inhibitor_mutex_event_kind_t kind, uint32_t seq,
+static inline void inhibitor_mutex_emit(inhibitor_mutex_t *s, inhibitor_mutex_event_kind_t kind, uint32_t seq,
     uint32_t t, inhibitor_mutex_tick_t finish, uint32_t place, uint32_t tokens)
 {
     inhibitor_mutex_event_t ev;
@@ -159,16 +150,11 @@ static void inhibitor_mutex_emit(inhibitor_mutex_t *s, inhibitor_mutex_event_kin
 
 /* ------------------------------------------------------------------ enabling */
 
-static bool inhibitor_mutex_is_enabled(const inhibitor_mutex_t *s, uint32_t t)
+static inline bool inhibitor_mutex_is_enabled(const inhibitor_mutex_t *s, uint32_t t)
 {
     uint32_t i;
     for (i = inhibitor_mutex_pre_start[t]; i < inhibitor_mutex_pre_start[t + 1U]; i++) {
         if (s->m[inhibitor_mutex_pre_place[i]] < inhibitor_mutex_pre_w[i]) {
-            return false;
-        }
-    }
-    for (i = inhibitor_mutex_read_start[t]; i < inhibitor_mutex_read_start[t + 1U]; i++) {
-        if (s->m[inhibitor_mutex_read_place[i]] < inhibitor_mutex_read_w[i]) {
             return false;
         }
     }
@@ -181,7 +167,7 @@ static bool inhibitor_mutex_is_enabled(const inhibitor_mutex_t *s, uint32_t t)
 }
 
 /* Re-check transition t and update the enabled bitmap (by rank). */
-static void inhibitor_mutex_recheck(inhibitor_mutex_t *s, uint32_t t)
+static inline void inhibitor_mutex_recheck(inhibitor_mutex_t *s, uint32_t t)
 {
     const uint32_t r = inhibitor_mutex_rank[t];
     const uint32_t w = r >> 5;
@@ -198,7 +184,7 @@ static void inhibitor_mutex_recheck(inhibitor_mutex_t *s, uint32_t t)
 }
 
 /* m[p] or pending[p] changed: re-check the transitions that depend on place p. */
-static void inhibitor_mutex_touch(inhibitor_mutex_t *s, uint32_t p)
+static inline void inhibitor_mutex_touch(inhibitor_mutex_t *s, uint32_t p)
 {
     uint32_t i;
     for (i = inhibitor_mutex_dep_start[p]; i < inhibitor_mutex_dep_start[p + 1U]; i++) {
@@ -252,7 +238,7 @@ static uint32_t inhibitor_mutex_select(inhibitor_mutex_t *s)
 
 /* ------------------------------------------------------------------ in-flight heap */
 
-static bool inhibitor_mutex_earlier(const inhibitor_mutex_t *s, const inhibitor_mutex_inflight_t *a,
+static inline bool inhibitor_mutex_earlier(const inhibitor_mutex_t *s, const inhibitor_mutex_inflight_t *a,
     const inhibitor_mutex_inflight_t *b)
 {
     const uint32_t da = (uint32_t)(a->finish - s->now);
@@ -263,7 +249,7 @@ static bool inhibitor_mutex_earlier(const inhibitor_mutex_t *s, const inhibitor_
     return inhibitor_mutex_before(a->seq, b->seq);
 }
 
-static void inhibitor_mutex_heap_push(inhibitor_mutex_t *s, inhibitor_mutex_inflight_t e)
+static inline void inhibitor_mutex_heap_push(inhibitor_mutex_t *s, inhibitor_mutex_inflight_t e)
 {
     uint32_t i = s->n_inflight;
     s->n_inflight++;
@@ -278,7 +264,7 @@ static void inhibitor_mutex_heap_push(inhibitor_mutex_t *s, inhibitor_mutex_infl
     s->inflight[i] = e;
 }
 
-static inhibitor_mutex_inflight_t inhibitor_mutex_heap_pop(inhibitor_mutex_t *s)
+static inline inhibitor_mutex_inflight_t inhibitor_mutex_heap_pop(inhibitor_mutex_t *s)
 {
     const inhibitor_mutex_inflight_t top = s->inflight[0];
     const uint32_t n = (uint32_t)s->n_inflight - 1U;
@@ -307,7 +293,7 @@ static inhibitor_mutex_inflight_t inhibitor_mutex_heap_pop(inhibitor_mutex_t *s)
 
 /* ------------------------------------------------------------------ firing */
 
-static int inhibitor_mutex_produce(inhibitor_mutex_t *s, uint32_t t)
+static inline int inhibitor_mutex_produce(inhibitor_mutex_t *s, uint32_t t)
 {
     uint32_t i;
     for (i = inhibitor_mutex_post_start[t]; i < inhibitor_mutex_post_start[t + 1U]; i++) {
@@ -366,13 +352,6 @@ static int inhibitor_mutex_start(inhibitor_mutex_t *s, uint32_t t)
         if ((uint32_t)s->n_inflight >= (uint32_t)INHIBITOR_MUTEX_MAX_INFLIGHT) {
             return INHIBITOR_MUTEX_E_INFLIGHT_FULL;
         }
-        for (i = inhibitor_mutex_post_start[t]; i < inhibitor_mutex_post_start[t + 1U]; i++) {
-            const uint32_t p = inhibitor_mutex_post_place[i];
-            if (inhibitor_mutex_has_cap[p] != 0U) {
-                s->pending[p] = (uint16_t)(s->pending[p] + inhibitor_mutex_post_w[i]);
-                inhibitor_mutex_touch(s, p);
-            }
-        }
         e.finish = s->now + d;
         e.seq = seq;
         e.transition = (uint8_t)t;
@@ -389,15 +368,7 @@ static int32_t inhibitor_mutex_instant(inhibitor_mutex_t *s, uint32_t limit)
     int32_t n = 0;
     while (s->n_inflight > 0U && !inhibitor_mutex_before(s->now, s->inflight[0].finish)) {
         const inhibitor_mutex_inflight_t e = inhibitor_mutex_heap_pop(s);
-        uint32_t i;
         int rc;
-        for (i = inhibitor_mutex_post_start[e.transition]; i < inhibitor_mutex_post_start[e.transition + 1U]; i++) {
-            const uint32_t p = inhibitor_mutex_post_place[i];
-            if (inhibitor_mutex_has_cap[p] == 0U) {
-                continue;
-            }
-            s->pending[p] = (uint16_t)(s->pending[p] - inhibitor_mutex_post_w[i]);
-        }
         rc = inhibitor_mutex_produce(s, e.transition);
         if (rc != INHIBITOR_MUTEX_OK) {
             return rc;

@@ -57,24 +57,6 @@ static const uint8_t producer_consumer_post_place[4] = {
 static const uint8_t producer_consumer_post_w[4] = {
     1, 2, 1, 3
 };
-static const uint8_t producer_consumer_inhibit_start[3] = {
-    0, 0, 0
-};
-static const uint8_t producer_consumer_inhibit_place[1] = {
-    0
-};
-static const uint8_t producer_consumer_inhibit_w[1] = {
-    0
-};
-static const uint8_t producer_consumer_read_start[3] = {
-    0, 0, 0
-};
-static const uint8_t producer_consumer_read_place[1] = {
-    0
-};
-static const uint8_t producer_consumer_read_w[1] = {
-    0
-};
 /* For each post arc: the weight the same transition consumes from that place. */
 static const uint8_t producer_consumer_post_consumed[4] = {
     1, 0, 1, 0
@@ -120,12 +102,12 @@ static const char *const producer_consumer_transition_names[2] = {
 /* ------------------------------------------------------------------ small helpers */
 
 /* a is earlier than b, modulo 2^32 (valid while they are less than 2^31 apart). */
-static bool producer_consumer_before(uint32_t a, uint32_t b)
+static inline bool producer_consumer_before(uint32_t a, uint32_t b)
 {
     return (uint32_t)(a - b) > 0x7FFFFFFFU;
 }
 
-static unsigned producer_consumer_ctz(uint32_t x)
+static inline unsigned producer_consumer_ctz(uint32_t x)
 {
 #if defined(__GNUC__) || defined(__clang__)
     return (unsigned)__builtin_ctz(x);
@@ -139,7 +121,7 @@ static unsigned producer_consumer_ctz(uint32_t x)
 #endif
 }
 
-static void producer_consumer_emit(producer_consumer_t *s, producer_consumer_event_kind_t kind, uint32_t seq,
+static inline void producer_consumer_emit(producer_consumer_t *s, producer_consumer_event_kind_t kind, uint32_t seq,
     uint32_t t, producer_consumer_tick_t finish, uint32_t place, uint32_t tokens)
 {
     producer_consumer_event_t ev;
@@ -158,21 +140,11 @@ static void producer_consumer_emit(producer_consumer_t *s, producer_consumer_eve
 
 /* ------------------------------------------------------------------ enabling */
 
-static bool producer_consumer_is_enabled(const producer_consumer_t *s, uint32_t t)
+static inline bool producer_consumer_is_enabled(const producer_consumer_t *s, uint32_t t)
 {
     uint32_t i;
     for (i = producer_consumer_pre_start[t]; i < producer_consumer_pre_start[t + 1U]; i++) {
         if (s->m[producer_consumer_pre_place[i]] < producer_consumer_pre_w[i]) {
-            return false;
-        }
-    }
-    for (i = producer_consumer_read_start[t]; i < producer_consumer_read_start[t + 1U]; i++) {
-        if (s->m[producer_consumer_read_place[i]] < producer_consumer_read_w[i]) {
-            return false;
-        }
-    }
-    for (i = producer_consumer_inhibit_start[t]; i < producer_consumer_inhibit_start[t + 1U]; i++) {
-        if (s->m[producer_consumer_inhibit_place[i]] >= producer_consumer_inhibit_w[i]) {
             return false;
         }
     }
@@ -189,7 +161,7 @@ static bool producer_consumer_is_enabled(const producer_consumer_t *s, uint32_t 
 }
 
 /* Re-check transition t and update the enabled bitmap (by rank). */
-static void producer_consumer_recheck(producer_consumer_t *s, uint32_t t)
+static inline void producer_consumer_recheck(producer_consumer_t *s, uint32_t t)
 {
     const uint32_t r = producer_consumer_rank[t];
     const uint32_t w = r >> 5;
@@ -206,7 +178,7 @@ static void producer_consumer_recheck(producer_consumer_t *s, uint32_t t)
 }
 
 /* m[p] or pending[p] changed: re-check the transitions that depend on place p. */
-static void producer_consumer_touch(producer_consumer_t *s, uint32_t p)
+static inline void producer_consumer_touch(producer_consumer_t *s, uint32_t p)
 {
     uint32_t i;
     for (i = producer_consumer_dep_start[p]; i < producer_consumer_dep_start[p + 1U]; i++) {
@@ -260,7 +232,7 @@ static uint32_t producer_consumer_select(producer_consumer_t *s)
 
 /* ------------------------------------------------------------------ in-flight heap */
 
-static bool producer_consumer_earlier(const producer_consumer_t *s, const producer_consumer_inflight_t *a,
+static inline bool producer_consumer_earlier(const producer_consumer_t *s, const producer_consumer_inflight_t *a,
     const producer_consumer_inflight_t *b)
 {
     const uint32_t da = (uint32_t)(a->finish - s->now);
@@ -271,7 +243,7 @@ static bool producer_consumer_earlier(const producer_consumer_t *s, const produc
     return producer_consumer_before(a->seq, b->seq);
 }
 
-static void producer_consumer_heap_push(producer_consumer_t *s, producer_consumer_inflight_t e)
+static inline void producer_consumer_heap_push(producer_consumer_t *s, producer_consumer_inflight_t e)
 {
     uint32_t i = s->n_inflight;
     s->n_inflight++;
@@ -286,7 +258,7 @@ static void producer_consumer_heap_push(producer_consumer_t *s, producer_consume
     s->inflight[i] = e;
 }
 
-static producer_consumer_inflight_t producer_consumer_heap_pop(producer_consumer_t *s)
+static inline producer_consumer_inflight_t producer_consumer_heap_pop(producer_consumer_t *s)
 {
     const producer_consumer_inflight_t top = s->inflight[0];
     const uint32_t n = (uint32_t)s->n_inflight - 1U;
@@ -315,7 +287,7 @@ static producer_consumer_inflight_t producer_consumer_heap_pop(producer_consumer
 
 /* ------------------------------------------------------------------ firing */
 
-static int producer_consumer_produce(producer_consumer_t *s, uint32_t t)
+static inline int producer_consumer_produce(producer_consumer_t *s, uint32_t t)
 {
     uint32_t i;
     for (i = producer_consumer_post_start[t]; i < producer_consumer_post_start[t + 1U]; i++) {
@@ -397,14 +369,13 @@ static int32_t producer_consumer_instant(producer_consumer_t *s, uint32_t limit)
     int32_t n = 0;
     while (s->n_inflight > 0U && !producer_consumer_before(s->now, s->inflight[0].finish)) {
         const producer_consumer_inflight_t e = producer_consumer_heap_pop(s);
-        uint32_t i;
         int rc;
+        uint32_t i;
         for (i = producer_consumer_post_start[e.transition]; i < producer_consumer_post_start[e.transition + 1U]; i++) {
             const uint32_t p = producer_consumer_post_place[i];
-            if (producer_consumer_has_cap[p] == 0U) {
-                continue;
+            if (producer_consumer_has_cap[p] != 0U) {
+                s->pending[p] = (uint16_t)(s->pending[p] - producer_consumer_post_w[i]);
             }
-            s->pending[p] = (uint16_t)(s->pending[p] - producer_consumer_post_w[i]);
         }
         rc = producer_consumer_produce(s, e.transition);
         if (rc != PRODUCER_CONSUMER_OK) {
