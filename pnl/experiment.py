@@ -272,6 +272,7 @@ def run_experiment(
                 "order": r.order,
                 "assign": r.assign,
                 "out_of_range": res.out_of_range,
+                "swept_collisions": res.swept,
                 "placed": res.placed,
                 "firings": res.firings,
             }
@@ -315,10 +316,11 @@ def format_table(result: ExperimentResult) -> str:
     for lab in labels:
         parts = []
         for n in exp.counts:
-            row = cells.get((lab, n))
-            if row is None:
+            cell = cells.get((lab, n))
+            if cell is None:
                 parts.append(f"{'-':>22}")
                 continue
+            row = cell
             perf = row["performance"]
             ptxt = "  n/a" if perf is None else f"{perf:5.2f}"
             for key in extra:
@@ -336,6 +338,12 @@ def format_table(result: ExperimentResult) -> str:
             + ")"
         )
     bad = [r for r in result.rows if not r["completed"] or r["collisions"]]
+    swept = [r for r in result.rows if r.get("swept_collisions")]
+    if swept:
+        lines.append(
+            "continuous-time overlaps between time steps (in no recorded state): "
+            + ", ".join(f"{_label(r)}/{r['components']}: {r['swept_collisions']}" for r in swept)
+        )
     lines.append(
         f"{len(result.rows)} runs, {len(bad)} incomplete or colliding, {result.wall_seconds:.1f} s"
     )

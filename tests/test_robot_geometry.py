@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from pnl.runtime.robot.checker import body, check_states, overlap
+from pnl.runtime.robot.checker import body, check_states, overlap, swept_overlap
 from pnl.runtime.robot.components import (
     Component,
     ComponentFileError,
@@ -148,3 +148,13 @@ def test_priority_and_approach_guards() -> None:
     assert h.y_approaching(1) and h.y_approaching(2)
     h.arms[2].ty = 26
     assert not h.y_approaching(2)
+
+
+def test_swept_check_sees_corners_cut_between_steps() -> None:
+    # arm 1 steps homeward out of the x-overlap while arm 2 steps into the y-overlap:
+    # both end states only touch, but half-way they overlap
+    states = [(0, (21, 10), (20, 16)), (1, (20, 10), (20, 15))]
+    assert check_states(states).collisions == 0 and check_states(states).swept == 1
+    assert swept_overlap(G, (21, 10), (20, 16), (20, 10), (20, 15))
+    assert not swept_overlap(G, (20, 10), (20, 16), (20, 10), (20, 15))  # only touching
+    assert not swept_overlap(G, (10, 14), (12, 14), (11, 14), (11, 14))  # tips meet

@@ -40,6 +40,8 @@ def test_fig8_sweep_completes_without_collision() -> None:
         assert row["completed"], row
         assert row["collisions"] == 0 and row["out_of_range"] == 0, row
         assert row["placed"] == row["components"]
+        if row["safety_distance"] != 0:  # SD = 0 lets arms touch: see docs/robot.md section 8
+            assert row["swept_collisions"] == 0, row
     one = [r for r in result.rows if r["robot"] == "one-arm"]
     assert all(r["performance"] == 1.0 for r in one)
 

@@ -82,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
         "completed": res.completed,
         "collisions": res.collisions,
         "out_of_range": res.out_of_range,
+        "swept_collisions": res.swept,
         "placed": res.placed,
         "end_time": res.end_time,
         "stop": res.reason,

@@ -11,6 +11,10 @@ movable range.
 per instant at which something happened; a position holds until the next
 state, so checking every recorded state checks every time step.
 
+Besides, ``swept`` counts the moves between consecutive states during which the
+bodies would overlap if both arms moved linearly over the time unit (the
+continuous-time view; exact interval arithmetic on the gaps DX(s), y1(s) - y2(s)).
+
 >>> ok = check_states([(0, (0, 14), (50, 14)), (5, (30, 14), (31, 14))])
 >>> ok.collisions, ok.states
 (0, 2)
@@ -23,6 +27,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 from pnl.runtime.robot.geometry import GEOMETRY, Geometry, Position
 
@@ -43,11 +48,38 @@ def overlap(a: Rect, b: Rect) -> bool:
     return min(a[1], b[1]) > max(a[0], b[0]) and min(a[3], b[3]) > max(a[2], b[2])
 
 
+def _open_interval(
+    a: Fraction, b: Fraction, lo: Fraction, hi: Fraction
+) -> tuple[Fraction, Fraction]:
+    """``{s in [0, 1] : lo < a + b s < hi}`` as an interval (empty when start >= end)."""
+    if b == 0:
+        return (Fraction(0), Fraction(1)) if lo < a < hi else (Fraction(1), Fraction(0))
+    s1, s2 = (lo - a) / b, (hi - a) / b
+    if s1 > s2:
+        s1, s2 = s2, s1
+    return max(s1, Fraction(0)), min(s2, Fraction(1))
+
+
+def swept_overlap(g: Geometry, a1: Position, a2: Position, b1: Position, b2: Position) -> bool:
+    """Do the bodies overlap at some moment while arm 1 moves ``a1 -> b1`` and arm 2
+    ``a2 -> b2`` linearly over one time unit?"""
+    dx0 = Fraction(a2[0] - a1[0])
+    dx1 = Fraction(b2[0] - b1[0])
+    c0 = Fraction(a1[1] - a2[1])
+    c1 = Fraction(b1[1] - b2[1])
+    t = Fraction(g.thickness)
+    big = Fraction(10**9)
+    x_lo, x_hi = _open_interval(dx0, dx1 - dx0, -big, Fraction(0))
+    y_lo, y_hi = _open_interval(c0, c1 - c0, -t, t)
+    return max(x_lo, y_lo) < min(x_hi, y_hi)
+
+
 @dataclass
 class CheckReport:
     states: int = 0  # states checked
     collisions: int = 0  # states with overlapping bodies
     out_of_range: int = 0  # states with an arm outside its movable range
+    swept: int = 0  # moves that overlap in continuous time (linear motion over the unit)
     first: int | None = None  # time of the first collision
     times: list[int] = field(default_factory=list)  # first few collision times
 
@@ -72,10 +104,14 @@ class StreamingChecker:
     def __init__(self, g: Geometry = GEOMETRY) -> None:
         self.g = g
         self.report = CheckReport()
+        self._last: tuple[Position, Position] | None = None
 
     def feed(self, time: int, p1: Position, p2: Position) -> None:
         g, rep = self.g, self.report
         rep.states += 1
+        if self._last is not None and swept_overlap(g, *self._last, p1, p2):
+            rep.swept += 1
+        self._last = (p1, p2)
         if not (g.in_reach(1, p1) and g.in_reach(2, p2)):
             rep.out_of_range += 1
         if overlap(body(g, 1, p1), body(g, 2, p2)):

@@ -33,6 +33,7 @@ class RobotResult:
     completed: bool
     collisions: int
     out_of_range: int
+    swept: int  # continuous-time overlaps between recorded states (see the checker)
     placed: int
     components: int
     end_time: int
@@ -99,6 +100,7 @@ def run_robot(
         completed=completed,
         collisions=check.collisions,
         out_of_range=check.out_of_range,
+        swept=check.swept,
         placed=host.placed,
         components=total * pcbs,
         end_time=sim.now,
