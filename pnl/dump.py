@@ -15,7 +15,7 @@ transitions 1
 
 from __future__ import annotations
 
-from pnl.ir import Arcs, Net, PropertyKind, predicate_text
+from pnl.ir import Arcs, Net, predicate_text
 
 
 def _arcs(label: str, arcs: Arcs, names: tuple[str, ...]) -> str:
@@ -57,15 +57,7 @@ def dump(net: Net) -> str:
     if net.properties:
         out.append(f"properties {len(net.properties)}")
         for prop in net.properties:
-            body = (
-                ""
-                if prop.kind is PropertyKind.DEADLOCK_FREE
-                else " "
-                + predicate_text(
-                    prop.predicate,
-                    names,  # type: ignore[arg-type]
-                )
-            )
+            body = "" if prop.predicate is None else " " + predicate_text(prop.predicate, names)
             out.append(f"  {prop.name}: {prop.kind.value}{body} @{prop.origin}")
     if net.finals:
         out.append(f"finals {len(net.finals)}")
