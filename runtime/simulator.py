@@ -390,9 +390,11 @@ class Simulator:
         tnames = self._tnames
         now = self.now
         starts = self._instant_starts
+        fresh = self._fresh  # hooks cannot change it while the loop runs (busy)
+        wakes = self._wakes
         try:
             while True:
-                if self._fresh:
+                if fresh:
                     if until is not None and now > until:
                         return "until"
                     # 1. completions, in (finish, seq) order
@@ -519,11 +521,11 @@ class Simulator:
                                 f"more than {cap} firings and host rounds at time {now}: "
                                 "the host keeps changing the marking"
                             )
-                    self._fresh = False
+                    fresh = False
                     if one_instant:
                         return "step"
                 # 4. advance the clock
-                if times and not self._wakes:
+                if times and not wakes:
                     nxt = times[0]
                 else:
                     nxt_or_none = self._next_time()
@@ -539,11 +541,12 @@ class Simulator:
                 now = nxt
                 self.now = now
                 starts = 0
-                self._fresh = True
+                fresh = True
         finally:
             self.firings = firings
             self._instant_starts = starts
             self.now = now
+            self._fresh = fresh
 
     def _select_general(self) -> int:
         """Selection with guards and/or policy ``random`` (section 2, step 2.2)."""
