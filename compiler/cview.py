@@ -249,7 +249,6 @@ class CView:
     arc_ix_type: str
     dep_ix_type: str
     max_inflight: int
-    inflight_ix_type: str
     bitmap_words: int
     summary_words: int
     any_capacity: bool
@@ -550,7 +549,6 @@ def build_view(
         arc_ix_type=uint_type(max(longest, 1)),
         dep_ix_type=uint_type(max(len(deps.items), 1)),
         max_inflight=inflight,
-        inflight_ix_type=uint_type(inflight),
         bitmap_words=words,
         summary_words=max(1, (words + 31) // 32),
         any_capacity=any(p.capacity is not None for p in net.places),

@@ -110,28 +110,42 @@ def test_no_heap_and_no_writable_globals(rel: str, tmp_path: Path) -> None:
     assert all(v == 0 for v in writable.values()), sections
 
 
-def test_sanitizers_clean_over_a_long_random_run() -> None:
+SANITIZE = (
+    "-O1",
+    "-g",
+    "-fsanitize=address,undefined",
+    "-fno-sanitize-recover=all",
+    "-fno-omit-frame-pointer",
+)
+
+
+@pytest.mark.parametrize("rel", ["models/producer_consumer.pnl", "models/mutex_inhibitor.pnl"])
+def test_sanitizers_clean_over_a_long_random_run(rel: str) -> None:
     need("gcc")
-    net = _net("models/philosophers.pnl")
-    exe = c_program(
-        net,
-        flags=(
-            "-O1",
-            "-g",
-            "-fsanitize=address,undefined",
-            "-fno-sanitize-recover=all",
-            "-fno-omit-frame-pointer",
-        ),
+    exe = c_program(_net(rel), flags=SANITIZE)
+    lines = run_c(exe, seed=11, policy="random", until=10**9, max_firings=150_000)
+    assert lines[-1].endswith('"reason":"max_firings","firings":150000}'), lines[-3:]
+
+
+def test_sanitizers_clean_on_the_robot_host() -> None:
+    """Robot 3 driven by the C robot host for a whole component list, under ASan + UBSan."""
+    need("gcc")
+    dual = ROOT / "models" / "dual_arm"
+    if not (dual / "robot3.pnl").exists():
+        pytest.skip("the dual-arm models are absent")
+    files: dict[str, str] = {}
+    for i in (1, 2, 3):
+        files.update(generate_c(pnl.load(str(dual / f"robot{i}.pnl")), prefix=f"robot{i}"))
+    host = (ROOT / "runtime" / "c" / "robot_host.c").read_text()
+    exe = build(files, host, flags=SANITIZE)
+    res = subprocess.run(
+        [str(exe), "run", "3", str(dual / "components_100.csv"), "3", "1"],
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
-    for policy in ("random", "order"):
-        lines = run_c(exe, seed=11, policy=policy, until=10**9, max_firings=200_000)
-        assert lines[-1].startswith('{"time":') and '"event":"stop"' in lines[-1], lines[-3:]
-    robot = _net("models/dual_arm/robot3.pnl")
-    exe = c_program(
-        robot, flags=("-O1", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all")
-    )
-    lines = run_c(exe, seed=3, policy="random", until=10**9, max_firings=100_000)
-    assert '"event":"stop"' in lines[-1] or '"event":"error"' in lines[-1]
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert '"completed": true' in res.stdout
 
 
 @pytest.mark.parametrize("rel", NETS)

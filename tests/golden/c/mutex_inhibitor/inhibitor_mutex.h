@@ -132,7 +132,7 @@ typedef struct inhibitor_mutex {
     uint32_t enabled[1];   /* by rank: bit r set = transition of rank r enabled */
     uint32_t summary[1];  /* bit w set = enabled[w] != 0 */
     uint8_t tied[6];     /* candidates of the top priority (policy RANDOM) */
-    uint8_t n_inflight;
+    uint32_t n_inflight;  /* uint32_t: MAX_INFLIGHT may be raised with -D */
     inhibitor_mutex_tick_t now;
     uint32_t seq;
     uint32_t instant_starts;
