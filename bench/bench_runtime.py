@@ -63,10 +63,12 @@ def to_pnml(net: Net) -> str:
         '<pnml><net id="net" type="http://www.pnml.org/version-2009/grammar/ptnet">',
         f"<name><text>{escape(net.name)}</text></name><page id='page'>",
     ]
-    for p in net.places:
-        marking = f"<initialMarking><text>{p.initial}</text></initialMarking>" if p.initial else ""
+    for pl in net.places:
+        marking = ""
+        if pl.initial:
+            marking = f"<initialMarking><text>{pl.initial}</text></initialMarking>"
         out.append(
-            f'<place id="p{p.index}"><name><text>{escape(p.name)}</text></name>{marking}</place>'
+            f'<place id="p{pl.index}"><name><text>{escape(pl.name)}</text></name>{marking}</place>'
         )
     arc = 0
     for t in net.transitions:
@@ -104,8 +106,10 @@ def bench_pnl(net: Net, firings: int, policy: str, repeat: int) -> float:
 
 def bench_pm4py(net: Net, firings: int, repeat: int) -> float:
     sys._pm4py_welcome_shown = True  # type: ignore[attr-defined]  # no banner in the table
-    from pm4py.objects.petri_net import semantics
-    from pm4py.objects.petri_net.importer.variants import pnml as pnml_importer
+    from pm4py.objects.petri_net import semantics  # type: ignore[import-untyped]
+    from pm4py.objects.petri_net.importer.variants import (  # type: ignore[import-untyped]
+        pnml as pnml_importer,
+    )
 
     pn, im, _ = pnml_importer.import_net_from_string(to_pnml(net))
     if len(pn.transitions) != len(net.transitions) or sum(im.values()) != sum(

@@ -94,7 +94,7 @@ def test_priority_then_declared_order() -> None:
     sim.run()
     assert sim.marking == (0, 0, 1, 0)
     # policy random: only the two tied highest-priority transitions are ever chosen
-    chosen = Counter()
+    chosen: Counter[int] = Counter()
     for seed in range(200):
         s = Simulator(b.build(), seed=seed, policy="random")
         s.run()

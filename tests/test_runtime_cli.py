@@ -106,7 +106,7 @@ def test_run_json_and_trace(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
 
 def test_until_seed_and_reproducibility(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     model = write(tmp_path, "loop.pnl", LOOP)
-    outs = []
+    outs: list[list[str]] = []
     for seed in ("1", "1", "2"):
         trace = tmp_path / f"t{len(outs)}.jsonl"
         assert (

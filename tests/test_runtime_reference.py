@@ -321,21 +321,22 @@ def reference_hosted(net: Net, seed: int, policy: str, until: int, cap: int) -> 
 def hosted_nets(draw: st.DrawFn) -> Net:
     base = draw(nets())
     b = NetBuilder("hosted")
-    inputs = []
+    inputs: list[str] = []
     for p in base.places:
         role = HostRole.INPUT if draw(st.integers(0, 2)) == 0 else HostRole.NONE
         if role is HostRole.INPUT:
             inputs.append(p.name)
         b.place(p.name, p.initial, p.capacity, role)
-    names = [p.name for p in base.places]
+    place_names = [p.name for p in base.places]
     for t in base.transitions:
         guard = HostCall("g", (draw(st.integers(0, 2)),)) if draw(st.booleans()) else None
         action = None
-        if inputs and draw(st.booleans()):
+        with_action: bool = draw(st.booleans())
+        if inputs and with_action:
             action = HostCall("feed", (draw(st.sampled_from(inputs)),))
 
         def arcs(a: tuple[tuple[int, int], ...]) -> dict[str, int]:
-            return {names[p]: w for p, w in a}
+            return {place_names[p]: w for p, w in a}
 
         b.transition(
             t.name,
