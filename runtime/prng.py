@@ -55,7 +55,7 @@ def _generate(st: list[int], count: int) -> list[int]:
     append = out.append
     for _ in range(count):
         x = (s1 * 5) & MASK64
-        append(((((x << 7) | (x >> 57)) & MASK64) * 9) & MASK64)
+        append((((x << 7) | (x >> 57)) * 9) & MASK64)  # the bits above 64 drop out
         t = (s1 << 17) & MASK64
         s2 ^= s0
         s3 ^= s1

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import hashlib
+
 import pytest
 
 from pnl.runtime.prng import MASK64, Prng, splitmix64_stream
@@ -83,3 +85,22 @@ def test_empty_ranges_rejected() -> None:
         Prng(0).below(0)
     with pytest.raises(ValueError):
         Prng(0).uniform_int(3, 2)
+
+
+def test_long_stream_across_buffer_blocks() -> None:
+    # computed with the reference C code of docs/runtime.md (one decimal output per line)
+    rng = Prng(2**64 - 1)
+    outs = [rng.next_u64() for _ in range(10000)]
+    assert outs[128] == 16135787981150154170  # first output of the second buffered block
+    assert outs[-1] == 15683018422313792818
+    text = "".join(f"{v}\n" for v in outs).encode()
+    assert (
+        hashlib.sha256(text).hexdigest()
+        == "7b69aba201f5a0ac7ccc89e8491b33952e27df337053a215cc88c32a02a1a00d"
+    )
+    assert rng.draws == 10000
+    st = rng.state()  # the state after 10000 outputs continues the same stream
+    again = Prng(2**64 - 1)
+    for _ in range(10000):
+        again.next_u64()
+    assert again.state() == st and again.next_u64() == rng.next_u64()
