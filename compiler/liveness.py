@@ -9,7 +9,7 @@ On a *complete* finite reachability graph:
 * the net is reversible iff the graph is one SCC; home markings exist iff there is exactly
   one bottom SCC, and they are exactly its markings.
 
-SCCs are computed with scipy when it is installed, else with an iterative Tarjan.
+SCCs are computed with an iterative Tarjan, or with scipy (when installed) on large graphs.
 
 >>> import numpy as np
 >>> src, dst, tr = np.array([0, 1]), np.array([1, 0]), np.array([0, 1])
@@ -31,6 +31,8 @@ Edges = tuple[npt.NDArray[Any], npt.NDArray[Any], npt.NDArray[Any]]
 
 def scc_labels(n: int, src: npt.NDArray[Any], dst: npt.NDArray[Any]) -> npt.NDArray[np.int64]:
     """A component id per node (strongly connected components)."""
+    if src.size < 300_000:  # importing scipy costs more than a small Tarjan
+        return _tarjan(n, src, dst)
     try:
         from scipy.sparse import csr_matrix
         from scipy.sparse.csgraph import connected_components

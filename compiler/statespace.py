@@ -637,29 +637,26 @@ class VectorExplorer:
                 if int(cand.min()) < 0:
                     raise AssertionError("negative marking: compiled net is inconsistent")
                 keys, payload = encode(cand)
-                found, hit_idx = index.lookup(keys)
-                dst = np.empty(keys.size, dtype=np.int32)
-                if found.any():
-                    fidx = hit_idx[found]
-                    if not exact and not np.array_equal(store.take(fidx), payload[found]):
+                # group equal keys first: one lookup per distinct successor, with sorted
+                # needles (numpy's binary search then walks the index with locality)
+                order = np.argsort(keys, kind="stable")
+                sk = keys[order]
+                first = np.ones(sk.size, dtype=bool)
+                first[1:] = sk[1:] != sk[:-1]
+                group = np.cumsum(first) - 1  # group id of each sorted candidate
+                heads = order[first]  # first candidate (lowest position) of each group
+                if not exact and not np.array_equal(payload[order], payload[heads[group]]):
+                    raise HashCollision("collision inside a frontier chunk")
+                ukeys = sk[first]
+                found, hit_idx = index.lookup(ukeys)
+                if not exact and found.any():
+                    if not np.array_equal(store.take(hit_idx[found]), payload[heads[found]]):
                         raise HashCollision("collision with a stored marking")
-                    dst[found] = fidx
-                newm = ~found
-                if newm.any():
-                    nk = keys[newm]
-                    nc = payload[newm]
-                    order = np.argsort(nk, kind="stable")
-                    sk = nk[order]
-                    first = np.ones(sk.size, dtype=bool)
-                    first[1:] = sk[1:] != sk[:-1]
-                    group = np.cumsum(first) - 1  # group id in sorted order
-                    heads = order[first]  # candidate position of each group's first member
-                    if not exact and not np.array_equal(nc[order], nc[heads[group]]):
-                        raise HashCollision("collision inside a frontier chunk")
-                    # number the groups by first appearance, for a deterministic BFS order
-                    appear = np.argsort(heads, kind="stable")
-                    rank = np.empty(appear.size, dtype=np.int64)
-                    rank[appear] = np.arange(appear.size)
+                dst_u = hit_idx.astype(np.int64)
+                newg = np.flatnonzero(~found)
+                if newg.size:
+                    # number new states by first appearance (source-major: a BFS queue)
+                    appear = newg[np.argsort(heads[newg], kind="stable")]
                     n_new = appear.size
                     allowed = n_new
                     if max_states is not None and store.n + n_new > max_states:
@@ -667,20 +664,17 @@ class VectorExplorer:
                         complete = False
                         reason = f"state budget of {max_states} markings reached"
                     base = store.n
-                    inv = np.empty(nk.size, dtype=np.int64)
-                    inv[order] = group
-                    new_dst = rank[inv] + base
-                    keep_group = rank < allowed
-                    heads_kept = heads[appear[:allowed]]
-                    store.append(nc[heads_kept])
-                    parents.append(src[newm][heads_kept])
-                    vias.append(tr[newm][heads_kept].astype(np.int32))
-                    gk = sk[first][keep_group]
-                    gi = (rank[keep_group] + base).astype(np.int32)
-                    index.add(gk, gi)
-                    dropped = new_dst >= base + allowed
-                    new_dst[dropped] = -1
-                    dst[newm] = new_dst.astype(np.int32)
+                    kept = appear[:allowed]
+                    dst_u[kept] = base + np.arange(allowed)
+                    dst_u[appear[allowed:]] = -1
+                    hk = heads[kept]
+                    store.append(payload[hk])
+                    parents.append(src[hk])
+                    vias.append(tr[hk].astype(np.int32))
+                    ins = np.sort(kept)  # group ids are in key order
+                    index.add(ukeys[ins], dst_u[ins].astype(np.int32))
+                dst = np.empty(keys.size, dtype=np.int32)
+                dst[order] = dst_u[group]
                 if keep_edges:
                     ok = dst >= 0
                     e_src.append(src[ok])

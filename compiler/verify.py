@@ -208,8 +208,8 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
         cov = coverability(
             a.net,
             a.uncapped,
-            max_nodes=min(10_000, options.coverability_nodes, options.max_states),
-            timeout=2.0 if options.timeout is None else options.timeout * 0.05,
+            max_nodes=min(3_000, options.coverability_nodes, options.max_states),
+            timeout=0.5 if options.timeout is None else min(0.5, options.timeout * 0.05),
         )
     max_states = options.max_states
     if cov is not None and cov.unbounded:

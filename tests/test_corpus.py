@@ -80,7 +80,7 @@ def test_tapaal_bounded(row: dict[str, str]) -> None:
 @pytest.mark.parametrize("row", UNBOUNDED, ids=[r["net"] for r in UNBOUNDED])
 def test_tapaal_unbounded(row: dict[str, str]) -> None:
     net = load_pnml(str(CORPUS / "tapaal" / "unbounded" / row["net"] / "model.pnml"))
-    r = verify(net, Options(max_states=20_000))
+    r = verify(net, Options(max_states=5_000))
     assert r.bounded.status == "violated"
     pump = r.bounded.extra["pump"]
     # the pump really pumps: prefix, then the cycle three times, strictly increasing

@@ -8,12 +8,13 @@ witness must replay under the reference firing rule and strictly increase its pl
 
 from __future__ import annotations
 
+import functools
 import random
 
 import pytest
 
 from pnl.build import NetBuilder
-from pnl.compiler.verify import Options, replay, verify
+from pnl.compiler.verify import Options, Report, replay, verify
 from pnl.ir import Net
 
 pm4py = pytest.importorskip("pm4py")
@@ -59,10 +60,15 @@ def pm4py_graph(net: Net) -> tuple[int, int, bool]:
 SEEDS = list(range(60))
 
 
+@functools.cache
+def _report(seed: int) -> Report:
+    return verify(random_net(seed), Options(max_states=3000, coverability_nodes=3000))
+
+
 @pytest.mark.parametrize("seed", SEEDS)
 def test_random_net_agrees_with_pm4py(seed: int) -> None:
     net = random_net(seed)
-    r = verify(net, Options(max_states=3000, coverability_nodes=3000))
+    r = _report(seed)
     if r.bounded.status == "violated":
         pump = r.bounded.extra["pump"]
         a = replay(net, pump["prefix"])[-1]
@@ -81,7 +87,7 @@ def test_random_net_agrees_with_pm4py(seed: int) -> None:
 def test_the_sample_has_every_kind() -> None:
     kinds = set()
     for seed in SEEDS:
-        r = verify(random_net(seed), Options(max_states=3000, coverability_nodes=3000))
+        r = _report(seed)
         kinds.add((r.bounded.status, r.deadlock_free.status))
     statuses_b = {k[0] for k in kinds}
     statuses_d = {k[1] for k in kinds}

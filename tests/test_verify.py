@@ -150,6 +150,28 @@ def test_exact_bounds_and_liveness() -> None:
     assert g.number_of_nodes() == 4 and g.number_of_edges() == 6
 
 
+def test_tarjan_matches_scipy_or_networkx() -> None:
+    import networkx as nx
+
+    from pnl.compiler.liveness import _tarjan
+
+    rng = random.Random(7)
+    for _ in range(20):
+        n = rng.randint(1, 40)
+        edges = [(rng.randrange(n), rng.randrange(n)) for _ in range(rng.randint(0, 80))]
+        src = np.array([e[0] for e in edges], dtype=np.int64)
+        dst = np.array([e[1] for e in edges], dtype=np.int64)
+        comp = _tarjan(n, src, dst)
+        g = nx.DiGraph()
+        g.add_nodes_from(range(n))
+        g.add_edges_from(edges)
+        expected = {frozenset(c) for c in nx.strongly_connected_components(g)}
+        got: dict[int, set[int]] = {}
+        for v, c in enumerate(comp.tolist()):
+            got.setdefault(c, set()).add(v)
+        assert {frozenset(c) for c in got.values()} == expected
+
+
 def test_invariants_are_invariant() -> None:
     for seed in range(20):
         net = random_inhibitor_net(seed)
