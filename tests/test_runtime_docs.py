@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+import doctest
+import importlib
 import re
+import subprocess
+import sys
 from pathlib import Path
+
+import pytest
 
 DOC = Path(__file__).resolve().parent.parent / "docs" / "runtime.md"
 
@@ -25,3 +31,31 @@ def test_known_answer_table_matches_the_test_vectors() -> None:
         assert " ".join(f"{w:016x}" for w in words) in text, seed
         assert f"| {seed}" in text
         assert " ".join(map(str, exps)) in text and " ".join(map(str, uniforms)) in text
+
+
+@pytest.mark.parametrize(
+    "module",
+    [
+        "pnl.runtime",
+        "pnl.runtime.prng",
+        "pnl.runtime.kernels",
+        "pnl.runtime.simulator",
+        "pnl.runtime.stats",
+        "pnl.runtime.trace",
+        "pnl.runtime.replay",
+    ],
+)
+def test_docstring_examples(module: str) -> None:
+    mod = importlib.import_module(module)
+    result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0
+
+
+def test_runtime_does_not_import_the_parser_or_the_compiler() -> None:
+    code = (
+        "import sys, pnl.runtime, pnl.runtime.simulator; "
+        "bad = [m for m in sys.modules if m in ('lark', 'pnl.frontend', 'pnl.parser') "
+        "or m.startswith('pnl.compiler')]; print(bad)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
