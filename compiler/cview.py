@@ -180,7 +180,10 @@ class CHook:
     @property
     def signature(self) -> str:
         ret = "bool" if self.kind == "guard" else "void"
-        params = ", ".join(["void *user"] + [f"{t} a{i}" for i, t in enumerate(self.params)])
+        params = ", ".join(
+            ["void *user"]
+            + [f"{t}a{i}" if t.endswith("*") else f"{t} a{i}" for i, t in enumerate(self.params)]
+        )
         return f"{ret} (*{self.field})({params})"
 
 

@@ -19,7 +19,7 @@ from pnl.cli import main
 from pnl.compiler.cgen import generate_c
 from pnl.compiler.cview import build_view, c_string, uint_type
 from pnl.compiler.irjson import net_to_json
-from pnl.ir import HostCall, HostRole, Timing, TimingKind
+from pnl.ir import HostCall, HostRole, Net, Timing, TimingKind
 from pnl.runtime.irjson_load import load_net_json, loads_net_json
 from pnl.runtime.simulator import Simulator
 from pnl.runtime.trace import MemoryTrace
@@ -80,7 +80,7 @@ def test_string_arguments_and_bad_prefix() -> None:
     b.place("A", 1)
     b.transition("T", pre={"A": 1}, action=HostCall("say", ('he said "hi"?',)))
     v = build_view(b.build())
-    assert v.hooks[0].signature == "void (*say)(void *user, const char * a0)"
+    assert v.hooks[0].signature == "void (*say)(void *user, const char *a0)"
     assert v.transitions[0].action_call_args == 'h->user, "he said \\"hi\\"\\077"'
     assert c_string("a\nb") == '"a\\012b"'
     with pytest.raises(pnl.PnlError, match="not a valid C identifier"):
@@ -116,9 +116,36 @@ def test_generation_is_deterministic(tmp_path: Path) -> None:
         assert "/work" not in text and str(ROOT) not in text
 
 
-@pytest.mark.parametrize("model", GOLDEN_MODELS)
+def hooked_net() -> Net:
+    """A small net using every feature of the generator (stable: built here, not parsed)."""
+    b = NetBuilder("Hooked")
+    b.place("IN", host=HostRole.INPUT, capacity=4)
+    b.place("arm.BUSY", 1)
+    b.place("OUT", host=HostRole.OUTPUT, capacity=2)
+    b.place("STOP")
+    b.transition(
+        "arm.GO",
+        pre={"IN": 1, "arm.BUSY": 1},
+        post={"OUT": 1, "arm.BUSY": 1},
+        inhibit={"STOP": 1},
+        read={"IN": 1},
+        timing=Timing(TimingKind.EXPONENTIAL, delay=2, mean=1.5),
+        guard=HostCall("ready", (1,)),
+        action=HostCall("say", ("go",)),
+        priority=2,
+    )
+    b.transition(
+        "FLUSH",
+        pre={"OUT": 2},
+        timing=Timing(TimingKind.UNIFORM, low=1, high=3),
+        action=HostCall("flush"),
+    )
+    return b.build()
+
+
+@pytest.mark.parametrize("model", [*GOLDEN_MODELS, "hooked"])
 def test_golden_files(model: str) -> None:
-    net = pnl.load(str(ROOT / "models" / f"{model}.pnl"))
+    net = hooked_net() if model == "hooked" else pnl.load(str(ROOT / "models" / f"{model}.pnl"))
     files = {n: t for n, t in generate_c(net).items() if n != "pnl_prng.h"}
     d = GOLDEN / model
     if os.environ.get("PNL_UPDATE_GOLDEN"):

@@ -16,9 +16,9 @@
  * comparisons are modular), provided every firing lasts less than 2^31 ticks and the host
  * calls step at least once every 2^31 ticks.
  *
- * Hooks: guards must be pure (no calls into this net at all).  Actions may call
- * inhibitor_mutex_inject / inhibitor_mutex_take and the queries, never inhibitor_mutex_step or
- * inhibitor_mutex_init (INHIBITOR_MUTEX_E_REENTRANT).  Every function returns a status code
+ * Hooks: guards must be pure (queries only).  Actions and on_instant may call
+ * inhibitor_mutex_inject / inhibitor_mutex_take and the queries, never inhibitor_mutex_step,
+ * _step_limit, _advance or _init (INHIBITOR_MUTEX_E_REENTRANT).  Every function returns a status code
  * (INHIBITOR_MUTEX_OK or a negative INHIBITOR_MUTEX_E_*); a fault inside step (overflow, zeno, full
  * in-flight table) is sticky until the next init.
  *

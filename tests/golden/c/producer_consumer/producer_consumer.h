@@ -16,9 +16,9 @@
  * comparisons are modular), provided every firing lasts less than 2^31 ticks and the host
  * calls step at least once every 2^31 ticks.
  *
- * Hooks: guards must be pure (no calls into this net at all).  Actions may call
- * producer_consumer_inject / producer_consumer_take and the queries, never producer_consumer_step or
- * producer_consumer_init (PRODUCER_CONSUMER_E_REENTRANT).  Every function returns a status code
+ * Hooks: guards must be pure (queries only).  Actions and on_instant may call
+ * producer_consumer_inject / producer_consumer_take and the queries, never producer_consumer_step,
+ * _step_limit, _advance or _init (PRODUCER_CONSUMER_E_REENTRANT).  Every function returns a status code
  * (PRODUCER_CONSUMER_OK or a negative PRODUCER_CONSUMER_E_*); a fault inside step (overflow, zeno, full
  * in-flight table) is sticky until the next init.
  *
