@@ -139,6 +139,7 @@ class Simulator:
             same = self._prio[order[r]] == self._prio[order[r + 1]]
             level_end[r] = level_end[r + 1] if same else r + 1
         self._level_end = level_end
+        self._one_level = len(set(self._prio)) <= 1  # one priority: all candidates tie
         self._m = self._k.m
         readers: list[set[int]] = [set() for _ in range(n_p)]
         for t in net.transitions:
@@ -371,6 +372,7 @@ class Simulator:
         k = self._k
         cands, by_rank, level_end = k.cands, self._by_rank, self._level_end
         plain_random = self.policy == "random" and not self._guarded
+        one_level = self._one_level
         below, bisect_left = self.rng.below, bisect.bisect_left
         consume, produce, finish, fire, promise = (
             k.consume,
@@ -419,7 +421,11 @@ class Simulator:
                             elif plain_random:
                                 if cands:
                                     r = cands[0]
-                                    count = bisect_left(cands, level_end[r])
+                                    count = (
+                                        len(cands)
+                                        if one_level
+                                        else bisect_left(cands, level_end[r])
+                                    )
                                     if count > 1:
                                         r = cands[below(count)]
                                     t = by_rank[r]
