@@ -201,3 +201,32 @@ int main(void) {
 """
     exe = build({**a, **b}, main)
     assert subprocess.run([str(exe)]).returncode == 0
+
+
+def test_robot_host_is_cppcheck_and_clang_clean(tmp_path: Path) -> None:
+    need("cppcheck")
+    need("clang")
+    dual = ROOT / "models" / "dual_arm"
+    if not (dual / "robot3.pnl").exists():
+        pytest.skip("the dual-arm models are absent")
+    files: dict[str, str] = {}
+    for i in (1, 2, 3):
+        files.update(generate_c(pnl.load(str(dual / f"robot{i}.pnl")), prefix=f"robot{i}"))
+    d = _write(files, tmp_path)
+    host = ROOT / "runtime" / "c" / "robot_host.c"
+    res = subprocess.run(
+        [
+            "cppcheck",
+            "--enable=warning,style,performance,portability",
+            "--std=c99",
+            "--error-exitcode=1",
+            f"--suppressions-list={SUPPRESSIONS}",
+            "-q",
+            f"-I{d}",
+            str(host),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert res.returncode == 0, res.stderr + res.stdout
+    _compile_obj("clang", host, tmp_path / "host.o", ["-O2", "-I", str(d)])
