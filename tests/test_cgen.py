@@ -272,3 +272,36 @@ def test_cli_compile_survives_a_failing_bound_analysis(
     assert main(["compile", model, "-o", str(tmp_path)]) == 0
     assert "warning: the bound analysis failed (RuntimeError: boom)" in capsys.readouterr().err
     assert "uint16_t producer_consumer_tokens_t" in (tmp_path / "producer_consumer.h").read_text()
+
+
+def test_compiled_ir_loads_without_the_parser(tmp_path: Path) -> None:
+    """The runtime side imports neither Lark nor the front end to load and run the IR."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "pc.json"
+    assert (
+        main(
+            [
+                "compile",
+                str(ROOT / "models" / "producer_consumer.pnl"),
+                "--target",
+                "runtime",
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    code = (
+        "import sys\n"
+        "from pnl.runtime.irjson_load import load_net_json\n"
+        "from pnl.runtime.simulator import Simulator\n"
+        f"net = load_net_json({str(out)!r})\n"
+        "r = Simulator(net).run(until=50)\n"
+        "bad = [m for m in sys.modules if m == 'lark' or m.startswith(('lark.', 'pnl.parser',"
+        " 'pnl.frontend', 'pnl.elaborate', 'pnl.resolve'))]\n"
+        "print(r.firings > 0, bad)\n"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert res.stdout.strip() == "True []", res.stdout + res.stderr
