@@ -2,7 +2,8 @@
 
 Runs ``models/dual_arm/fig8.toml`` (3 lists x (Robot 1, Robot 2, Robot 3 at SD 0..7)
 = 30 runs) through the declared-experiment runner, then prints per robot the
-firings, simulated time units and their rates; side by side in the same run, the
+firings, simulated time units and their rates (CPU time of this process, so that
+a busy shared machine does not distort the ratios); side by side in the same run, the
 same runs (a) with the position trace written to JSON Lines and (b) with the host
 guards answered through a counting wrapper, to show what the host costs.
 
@@ -31,11 +32,11 @@ from pnl.runtime.robot.run import run_robot  # noqa: E402
 FIG8 = ROOT / "models" / "dual_arm" / "fig8.toml"
 
 
-def sweep_wall() -> tuple[float, int]:
-    t0 = time.perf_counter()
+def sweep_wall() -> tuple[float, float, int]:
+    t0, c0 = time.perf_counter(), time.process_time()
     result = run_experiment(load_experiment(FIG8))
-    wall = time.perf_counter() - t0
-    return wall, sum(r["firings"] for r in result.rows)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return wall, cpu, sum(r["firings"] for r in result.rows)
 
 
 def per_robot(counts: list[int]) -> None:
@@ -49,19 +50,19 @@ def per_robot(counts: list[int]) -> None:
         return original(self, call, transition)
 
     print(
-        f"{'robot':<26}{'list':>6}{'firings':>10}{'sim time':>10}{'wall s':>9}"
+        f"{'robot':<26}{'list':>6}{'firings':>10}{'sim time':>10}{'cpu s':>9}"
         f"{'firings/s':>12}{'+trace s':>10}{'ratio':>7}{'guards':>10}"
     )
     for n in counts:
         comps = read_csv(FIG8.parent / f"components_{n}.csv")
         for r in exp.robots:
             for sd in r.safety_distances:
-                t0 = time.perf_counter()
+                t0 = time.process_time()
                 res = run_robot(nets[r.name], comps, sd=sd)
-                wall = time.perf_counter() - t0
-                t0 = time.perf_counter()
+                wall = time.process_time() - t0
+                t0 = time.process_time()
                 run_robot(nets[r.name], comps, sd=sd, trace=io.StringIO())
-                traced = time.perf_counter() - t0
+                traced = time.process_time() - t0
                 calls.clear()
                 RobotHost.guard = counting  # type: ignore[method-assign]
                 try:
@@ -81,10 +82,10 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="the list of 100 only, no full sweep")
     args = ap.parse_args()
     if not args.quick:
-        wall, firings = sweep_wall()
+        wall, cpu, firings = sweep_wall()
         print(
-            f"full Fig. 8 sweep (30 runs): {wall:.1f} s wall, {firings:,} firings, "
-            f"{firings / wall:,.0f} firings/s"
+            f"full Fig. 8 sweep (30 runs): {wall:.1f} s wall, {cpu:.1f} s CPU, "
+            f"{firings:,} firings, {firings / cpu:,.0f} firings per CPU second"
         )
     per_robot([100] if args.quick else [100, 200, 300])
 

@@ -18,7 +18,7 @@ def _verify(name: str, capsys: pytest.CaptureFixture[str]) -> dict:  # type: ign
     return doc
 
 
-@pytest.mark.parametrize("name", ["robot1.pnl", "robot2.pnl"])
+@pytest.mark.parametrize("name", ["robot1.pnl", "robot2.pnl", "robot2_zones.pnl"])
 def test_bounded_and_deadlock_free(name: str, capsys: pytest.CaptureFixture[str]) -> None:
     doc = _verify(name, capsys)
     assert doc["complete"]
@@ -32,6 +32,9 @@ def test_in_turns_mutual_exclusion(capsys: pytest.CaptureFixture[str]) -> None:
     doc = _verify("robot2.pnl", capsys)
     props = {p["name"]: p["status"] for p in doc["properties"]}
     assert props["exclusive"] == "holds" and props["one_token"] == "holds"
+    zones = _verify("robot2_zones.pnl", capsys)
+    props = {p["name"]: p["status"] for p in zones["properties"]}
+    assert props["feeder_exclusive"] == "holds" and props["pcb_exclusive"] == "holds"
 
 
 MANAGER_ALONE = """
