@@ -41,7 +41,7 @@ them, so the generated code stays linear in the size of the net.
 from __future__ import annotations
 
 import bisect
-import weakref
+import hashlib
 from collections.abc import Callable, Sequence
 from types import CodeType
 
@@ -114,25 +114,25 @@ def kernel_source(net: Net, rank: Sequence[int]) -> list[str]:
     ]
 
 
-# Compiled kernels of the last few nets, so that many runs of one net (seeds, experiments)
-# compile once.  Keyed by id(net), checked by a weak reference: a dead or different net
-# with a reused id is never served.
-_CACHE: dict[int, tuple[weakref.ref[Net], tuple[int, ...], list[CodeType]]] = {}
+# Compiled kernels of the last few nets, keyed by their generated source: many runs of
+# one net (seeds, experiments, a model loaded again) compile it once.  Compiling is
+# about 90% of the set-up; generating the source to look it up is cheap.
+_CACHE: dict[bytes, list[CodeType]] = {}
 _CACHE_SIZE = 8
 
 
 def _compiled(net: Net, rank: Sequence[int]) -> list[CodeType]:
-    key = id(net)
+    sources = kernel_source(net, rank)
+    key = hashlib.sha256("\n".join(sources).encode()).digest()  # the digest, not the text
     hit = _CACHE.get(key)
-    if hit is not None and hit[0]() is net and hit[1] == tuple(rank):
-        return hit[2]
+    if hit is not None:
+        return hit
     codes = [
-        compile(src, f"<pnl kernels {net.name} #{i}>", "exec")
-        for i, src in enumerate(kernel_source(net, rank))
+        compile(src, f"<pnl kernels {net.name} #{i}>", "exec") for i, src in enumerate(sources)
     ]
     if len(_CACHE) >= _CACHE_SIZE:
         _CACHE.pop(next(iter(_CACHE)))
-    _CACHE[key] = (weakref.ref(net), tuple(rank), codes)
+    _CACHE[key] = codes
     return codes
 
 
