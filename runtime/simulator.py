@@ -47,6 +47,7 @@ from pnl.runtime.trace import TraceSink
 POLICIES = ("order", "random")
 DEFAULT_MAX_FIRINGS_PER_INSTANT = 100_000
 MAX_TIME = 1 << 62  # finish times above this are an error (C uses int64_t)
+MAX_MEAN = 1e15  # larger exponential means are refused (samples stay far below MAX_TIME)
 
 _IMM, _FIXED, _EXP, _UNI, _SINGLE = 0, 1, 2, 3, 4  # _SINGLE: zero time, no action
 _KIND_CODE = {
@@ -618,8 +619,10 @@ def _check_timings(net: Net) -> None:
         bad = None
         if tm.delay < 0:
             bad = f"negative delay {tm.delay}"
-        elif tm.kind is TimingKind.EXPONENTIAL and not (math.isfinite(tm.mean) and tm.mean >= 0):
-            bad = f"exponential mean {tm.mean!r} must be finite and >= 0"
+        elif tm.kind is TimingKind.EXPONENTIAL and not (
+            math.isfinite(tm.mean) and 0 <= tm.mean <= MAX_MEAN
+        ):
+            bad = f"exponential mean {tm.mean!r} must be finite, >= 0 and <= 1e15"
         elif tm.kind is TimingKind.UNIFORM and not 0 <= tm.low <= tm.high:
             bad = f"uniform({tm.low}, {tm.high}) needs 0 <= low <= high"
         if bad is not None:

@@ -358,6 +358,11 @@ def test_bad_arguments() -> None:
     b.transition("T", pre={"A": 1}, timing=Timing(TimingKind.EXPONENTIAL, mean=float("inf")))
     with pytest.raises(SimulationError, match="finite"):
         Simulator(b.build())
+    b = NetBuilder("bad3")
+    b.place("A", initial=1)
+    b.transition("T", pre={"A": 1}, timing=Timing(TimingKind.EXPONENTIAL, mean=1e300))
+    with pytest.raises(SimulationError, match="<= 1e15"):
+        Simulator(b.build())
 
 
 def test_finish_time_overflow_is_an_error() -> None:
