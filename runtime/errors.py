@@ -20,7 +20,15 @@ class SimulationError(Exception):
 
 
 class ZenoError(SimulationError):
-    """More than ``max_firings_per_instant`` starts in one instant (a zero-time loop)."""
+    """More than ``max_firings_per_instant`` starts in one instant (a zero-time loop).
+
+    ``detail`` is the message without the advice on raising the limit (the CLI
+    gives its own advice, in terms of its options).
+    """
+
+    def __init__(self, detail: str, span: Span = NO_SPAN, advice: str = "") -> None:
+        super().__init__(detail + (f"; {advice}" if advice else ""), span)
+        self.detail = detail
 
 
 class HostError(SimulationError):

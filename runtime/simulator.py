@@ -441,9 +441,9 @@ class Simulator:
                             if starts > cap:
                                 raise ZenoError(
                                     f"more than {cap} firings at time {now} (last chosen: "
-                                    f"{tnames[t]}): a loop of zero-time firings (zeno); raise "
-                                    "max_firings_per_instant if this is intended",
+                                    f"{tnames[t]}): a loop of zero-time firings (zeno)",
                                     transitions[t].origin,
+                                    "raise max_firings_per_instant if this is intended",
                                 )
                             seq = firings
                             firings += 1

@@ -44,6 +44,14 @@ net Zeno {
 }
 """
 
+MIXED = """\
+net Mixed {
+    place A = 1, B = 1;
+    transition TICK: A -> A delay 1;
+    transition SPIN: B -> B;
+}
+"""
+
 PHILOSOPHERS = """\
 subnet Phil() {
     port shared left;
@@ -145,6 +153,10 @@ def test_zeno_model_fails_with_a_diagnostic(
     assert main(["run", model, "--max-per-instant", "10"]) == 2
     err = capsys.readouterr().err
     assert f"{model}:3:" in err and "more than 10 firings at time 0" in err and "zeno" in err
+    assert "no timed transition" in err and "--max-firings N" in err
+    mixed = write(tmp_path, "mixed.pnl", MIXED)
+    assert main(["run", mixed, "--max-per-instant", "5", "--until", "3"]) == 2
+    assert "raise the limit with --max-per-instant" in capsys.readouterr().err
 
 
 def test_bad_input_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

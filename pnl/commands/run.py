@@ -29,6 +29,7 @@ from pnl.runtime import (
     JsonlTrace,
     SimulationError,
     Simulator,
+    ZenoError,
     host_connections,
     load_witness,
     replay_witness,
@@ -98,6 +99,18 @@ def run(args: argparse.Namespace) -> int:
         if args.replay is not None:
             return _replay(net, args)
         return _run(net, args)
+    except ZenoError as err:
+        hint = ""
+        if not net.is_timed:
+            hint = (
+                "; this net has no timed transition, so every firing happens at time 0: "
+                "bound the run with --max-firings N (N <= --max-per-instant) or raise "
+                "--max-per-instant"
+            )
+        else:
+            hint = "; raise the limit with --max-per-instant if this is intended"
+        _fail(err.detail + hint, err.span)
+        return 2
     except SimulationError as err:
         _fail(err.message, err.span)
         return 2
