@@ -228,8 +228,14 @@ class StateSpace:
         return tuple(int(v) for v in self.rows(np.array([i]))[0])
 
     def bytes_per_state(self) -> float:
-        """Bytes held per stored state (markings, keys, BFS links; edges excluded)."""
-        total = self.data.nbytes + self.parent.nbytes + self.via.nbytes
+        """Bytes allocated per stored state: markings, visited index, BFS links (the spare
+        capacity of the growable arrays included; edges and transient buffers excluded)."""
+
+        def alloc(a: npt.NDArray[Any]) -> int:
+            base = a.base if isinstance(a.base, np.ndarray) else None
+            return int(base.nbytes if base is not None else a.nbytes)
+
+        total = alloc(self.data) + alloc(self.parent) + alloc(self.via)
         total += self.stats.get("index_bytes", 0)
         return total / max(1, self.n_states)
 
@@ -322,7 +328,7 @@ class _Store:
         return out
 
     def final(self) -> npt.NDArray[Any]:
-        return self.arr[: self.n].copy()
+        return self.arr[: self.n]  # a view: no copy at the peak
 
 
 class Layout:
@@ -402,7 +408,7 @@ class _PackedStore:
         return out
 
     def final(self) -> npt.NDArray[Any]:
-        return self.arr[: self.n].copy()
+        return self.arr[: self.n]  # a view: no copy at the peak
 
 
 class _ArcTable:
@@ -453,7 +459,7 @@ class _Grow:
         self.n += k
 
     def final(self) -> npt.NDArray[Any]:
-        return self.arr[: self.n].copy()
+        return self.arr[: self.n]  # a view: no copy at the peak
 
 
 class _Index:
