@@ -140,3 +140,42 @@ def test_pm4py_workflow_final_marking() -> None:
     # the only dead marking is the declared final one: no deadlock
     assert r.deadlock_free.status == "holds"
     assert r.deadlock_free.extra["final_dead_markings"] == 1
+
+
+def _meddly_counts() -> dict[int, int]:
+    path = CORPUS / "meddly" / "kanban_meddly_expected.txt"
+    out: dict[int, int] = {}
+    for line in path.read_text().splitlines():
+        parts = [x.strip() for x in line.split(":")]
+        if len(parts) == 2 and parts[0].isdigit() and parts[1].isdigit():
+            out[int(parts[0])] = int(parts[1])
+    return out
+
+
+def test_mist_kanban_is_meddly_n1() -> None:
+    net = load_pnml(str(CORPUS / "coverability" / "mist_PN_kanban" / "model.pnml"))
+    r = verify(net)
+    assert r.states == _meddly_counts()[1] == 160
+    assert r.edges == 616
+    assert r.bounded.status == "holds" and r.deadlock_free.status == "holds"
+
+
+@pytest.mark.parametrize("n, edges", [(3, 446_400), (4, 3_979_850)])
+def test_kanban_n_pools(n: int, edges: int) -> None:
+    """The MCC Kanban model with its four pool places set to N (corpus README)."""
+    import dataclasses
+
+    from pnl.compiler.invariants import invariants
+    from pnl.compiler.statespace import Budget, compile_net, explore
+
+    net = load_pnml(str(CORPUS / "mcc" / "Kanban-PT-00005" / "model.pnml"))
+    places = tuple(dataclasses.replace(p, initial=n if p.initial else 0) for p in net.places)
+    net = dataclasses.replace(net, places=places)
+    assert sum(1 for p in net.places if p.initial) == 4
+    sb = invariants(net).structural_bounds(net)
+    cn = compile_net(net, bounds=[sb.get(p) for p in range(len(net.places))])
+    ss = explore(cn, Budget(keep_edges=False))
+    assert ss.complete
+    assert ss.n_states == _meddly_counts()[n]
+    assert ss.n_edges == edges
+    assert ss.dead.size == 0
