@@ -122,15 +122,20 @@ def test_trace_has_both_arms_at_every_time_step(nets: dict[str, Net], tmp_path: 
     r = run_robot(nets["robot3"], comps, sd=1, trace=trace)
     recs = [json.loads(line) for line in trace.read_text().splitlines()]
     times = [rec["time"] for rec in recs]
-    assert times == sorted(times) and len(set(times)) == len(times)
+    assert times == list(range(len(recs)))  # one line per time step, from 0
     assert set(recs[0]) == {"time", "arm1", "arm2", "placed"}
     assert recs[-1]["placed"] == 10 and r.completed
     # consecutive records differ by at most one step per axis and arm
     for a, b in zip(recs, recs[1:], strict=False):
         for arm in ("arm1", "arm2"):
             assert all(abs(p - q) <= 10 for p, q in zip(a[arm], b[arm], strict=True))
-    # the checker saw every recorded state
-    assert r.check.states == len(recs)
+    # the checker saw every distinct state
+    distinct = [
+        a
+        for a, b in zip(recs, [None, *recs], strict=False)
+        if b is None or (a["arm1"], a["arm2"], a["placed"]) != (b["arm1"], b["arm2"], b["placed"])
+    ]
+    assert r.check.states == len(distinct)
 
 
 def test_cli_robot(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

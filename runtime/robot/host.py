@@ -51,6 +51,12 @@ if TYPE_CHECKING:
     from pnl.runtime.simulator import Simulator
 
 
+def _line(time: int, state: tuple[int, int, int, int, int]) -> str:
+    x1, y1, x2, y2 = (v * STEP_PX for v in state[:4])
+    placed = state[4]
+    return f'{{"time": {time}, "arm1": [{x1}, {y1}], "arm2": [{x2}, {y2}], "placed": {placed}}}\n'
+
+
 class RobotError(HostError):
     """The robot was asked to do something physically impossible (a model error)."""
 
@@ -89,8 +95,8 @@ class RobotHost(Host):
     steps (``None`` for robots without collision manager).  ``pcbs`` boards
     are assembled (while boards remain after the current one, ``MORE_TO_DO`` holds a
     token: the host puts it there at the start and after each feeding).  ``trace`` is
-    an open text file receiving one JSON line per instant with both arms'
-    positions in pixels.  ``cap_x_margin=False`` gives the naive reading of
+    an open text file receiving one JSON line per time step with both arms'
+    positions (pixels) at that time.  ``cap_x_margin=False`` gives the naive reading of
     the paper (``SD_x = SD``), which can get stuck.
     """
 
@@ -124,6 +130,7 @@ class RobotHost(Host):
         self._boards_left = pcbs - 1
         self.checker = StreamingChecker(geometry)
         self._last_state: tuple[int, int, int, int, int] | None = None
+        self._last_time = -1
         self._guards: dict[str, Callable[..., bool]] = {
             "x_at_target": self.x_at_target,
             "x_outward": self.x_outward,
@@ -168,6 +175,7 @@ class RobotHost(Host):
         self._boards_left = self.pcbs - 1
         if self._boards_left > 0:
             sim.inject(self.more_to_do_place)
+        self._record(0)  # the start positions
 
     def guard(self, call: HostCall, transition: Transition) -> bool:
         fn = self._guards.get(call.name)
@@ -198,7 +206,8 @@ class RobotHost(Host):
             raise RobotError(f"{transition.name}: {err.args[0]}", transition.origin) from None
 
     def on_instant(self, now: int) -> None:
-        self._record(now)
+        # an arm moves when its step starts and gets there one time unit later
+        self._record(now + 1)
 
     # ------------------------------------------------------------ positions
     def position(self, arm: int) -> Position:
@@ -217,18 +226,21 @@ class RobotHost(Host):
         return self.sd_x, self.sd
 
     def _record(self, now: int) -> None:
+        """The positions at time ``now``: check them if they changed, write one trace line
+        per time step since the last one."""
         a1, a2 = self.arms[1], self.arms[2]
         state = (a1.x, a1.y, a2.x, a2.y, self.placed)
+        if self.trace is not None:
+            if self._last_state is not None:
+                for t in range(self._last_time + 1, now):  # nothing moved: positions hold
+                    self.trace.write(_line(t, self._last_state))
+            if now > self._last_time or self._last_state is None:
+                self.trace.write(_line(now, state))
+        self._last_time = max(self._last_time, now)
         if state == self._last_state:
             return
         self._last_state = state
         self.checker.feed(now, (a1.x, a1.y), (a2.x, a2.y))
-        if self.trace is not None:
-            s = STEP_PX
-            self.trace.write(
-                f'{{"time": {now}, "arm1": [{a1.x * s}, {a1.y * s}], '
-                f'"arm2": [{a2.x * s}, {a2.y * s}], "placed": {self.placed}}}\n'
-            )
 
     # ------------------------------------------------------------ motion guards
     def x_at_target(self, arm: int) -> bool:
