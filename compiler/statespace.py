@@ -153,6 +153,7 @@ class Budget:
     timeout: float | None = None
     keep_edges: bool = True
     max_stored_edges: int = 20_000_000  # ~10 bytes each; beyond it edges are counted only
+    max_bytes: int | None = 4_000_000_000  # stored markings + index + BFS links
 
 
 @dataclass
@@ -585,6 +586,12 @@ class VectorExplorer:
             if budget.timeout is not None and time.monotonic() - t0 > budget.timeout:
                 complete, reason = False, f"timeout after {budget.timeout:g} s"
                 break
+            if budget.max_bytes is not None:
+                held = store.arr.nbytes + index.nbytes + parents.arr.nbytes + vias.arr.nbytes
+                if held > budget.max_bytes:
+                    complete = False
+                    reason = f"memory budget of {budget.max_bytes / 1e6:.0f} MB reached"
+                    break
             hi = min(lo + chunk, layer_end)
             frontier = store.rows(lo, hi)
             nf = hi - lo

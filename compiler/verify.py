@@ -63,6 +63,7 @@ class Options:
     untimed: bool = False  # judge the plain untimed semantics (timed transitions atomic)
     liveness: bool = True
     max_stored_edges: int = 20_000_000
+    max_bytes: int | None = 4_000_000_000
     invariant_timeout: float = 2.0
     coverability_nodes: int = 100_000
 
@@ -219,6 +220,7 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
         timeout=left(),
         keep_edges=options.liveness,
         max_stored_edges=options.max_stored_edges,
+        max_bytes=options.max_bytes,
     )
     ss = explore(cn, budget, progress)
     if need_cov and not ss.complete and cov is not None and not cov.complete:

@@ -140,6 +140,16 @@ def test_budget_gives_partial_unknown() -> None:
     assert r.deadlock_free.status == "unknown"
 
 
+def test_memory_budget_gives_partial_unknown() -> None:
+    b = NetBuilder("grow")
+    b.place("A", 1)
+    b.place("B")
+    b.transition("T", pre={"A": 1}, post={"A": 1, "B": 1})
+    b.transition("U", pre={"B": 2}, post={"A": 1})
+    ss = explore(compile_net(b.build()), Budget(max_bytes=100_000))
+    assert not ss.complete and "memory budget" in (ss.reason or "")
+
+
 def test_exact_bounds_and_liveness() -> None:
     r = verify(_chain(3))
     assert r.states == 4 and r.edges == 6

@@ -50,6 +50,13 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     )
     p.add_argument("--timeout", type=float, default=None, metavar="S")
     p.add_argument(
+        "--max-memory",
+        type=int,
+        default=4000,
+        metavar="MB",
+        help="memory for stored markings (default 4000 MB)",
+    )
+    p.add_argument(
         "--untimed",
         action="store_true",
         help="judge the plain untimed net (timed transitions atomic, priorities off)",
@@ -71,6 +78,8 @@ def run(args: argparse.Namespace) -> int:
         raise _usage("--max-states must be >= 1")
     if args.timeout is not None and args.timeout <= 0:
         raise _usage("--timeout must be > 0")
+    if args.max_memory < 1 or args.max_edges < 0:
+        raise _usage("--max-memory must be >= 1 and --max-edges >= 0")
     net = load_model(args.model, args.net)
     if args.replay is not None:
         steps = [s.strip() for s in args.replay.split(",") if s.strip()]
@@ -102,6 +111,7 @@ def run(args: argparse.Namespace) -> int:
         untimed=args.untimed,
         liveness=not args.no_liveness,
         max_stored_edges=args.max_edges,
+        max_bytes=args.max_memory * 1_000_000,
     )
     try:
         report = verify(net, opts, progress)
