@@ -157,11 +157,18 @@ def render(r: Report) -> str:
             f"({r.space.n_states:,} markings explored)"
         )
     lines += _line("bounded", r.bounded)
+    pump = r.bounded.extra.get("pump")
+    if pump:
+        lines.append(
+            f"  {'':<22} unbounded: {', '.join(pump['places'])[:120]}: after "
+            f"[{', '.join(pump['prefix'])[:120]}] the cycle [{', '.join(pump['cycle'])[:120]}] "
+            "can repeat forever"
+        )
     known = {k: v for k, v in r.bounds.items() if v is not None}
     if known:
         mx = max(known.values())
         lines.append(
-            f"  {'':<22} max tokens in a place: {mx}"
+            f"  {'':<22} largest known bound: {mx}"
             f" ({', '.join(k for k, v in known.items() if v == mx)[:80]})"
         )
     lines += _line("deadlock free", r.deadlock_free)
