@@ -223,14 +223,20 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
         max_bytes=options.max_bytes,
     )
     ss = explore(cn, budget, progress)
-    if need_cov and not ss.complete and cov is not None and not cov.complete:
+    remaining = left()
+    if (
+        need_cov
+        and not ss.complete
+        and cov is not None
+        and not cov.complete
+        and (remaining is None or remaining > 0.2)
+    ):
         # the state space is too big: try harder to decide boundedness
-        remaining = left()
         cov = coverability(
             a.net,
             a.uncapped,
             max_nodes=min(options.coverability_nodes, options.max_states),
-            timeout=10.0 if remaining is None else max(0.5, remaining),
+            timeout=10.0 if remaining is None else remaining,
         )
     names = a.net.place_names
     model_names = names[:n_model]
