@@ -1,6 +1,15 @@
 """One measured run of a robot net with the virtual robot as its host.
 
->>> # see tests/test_robot_runs.py; a run needs a robot net from models/dual_arm/
+The caller loads the net (this package never imports the front end)::
+
+    net = pnl.load("models/dual_arm/robot3.pnl")
+    result = run_robot(net, read_csv("models/dual_arm/components_100.csv"), sd=2)
+    result.steps, result.completed, result.collisions      # (2455, True, 0)
+
+The run builds a :class:`~pnl.runtime.robot.host.RobotHost` on the component
+file(s), runs the :class:`~pnl.runtime.simulator.Simulator` until the net is
+quiescent (the collision manager's clock stops on ``ALL_DONE``) or the time
+limit, and reads the measures off the host and its streaming checker.
 """
 
 from __future__ import annotations
