@@ -655,7 +655,9 @@ int hooked_inject(hooked_t *net, hooked_place_t place, uint32_t count)
     if (count > HOOKED_TOKEN_MAX || (uint32_t)net->m[p] > HOOKED_TOKEN_MAX - count) {
         return HOOKED_E_OVERFLOW;
     }
-    if (hooked_has_cap[p] != 0U && (uint64_t)net->m[p] + count > hooked_cap[p]) {
+    /* the capacity counts the tokens already promised by firings in flight */
+    if (hooked_has_cap[p] != 0U
+        && (uint64_t)net->m[p] + net->pending[p] + count > hooked_cap[p]) {
         return HOOKED_E_CAPACITY;
     }
     net->m[p] = (uint16_t)(net->m[p] + count);

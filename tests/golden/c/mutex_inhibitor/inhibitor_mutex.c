@@ -559,7 +559,9 @@ int inhibitor_mutex_inject(inhibitor_mutex_t *net, inhibitor_mutex_place_t place
     if (count > INHIBITOR_MUTEX_TOKEN_MAX || (uint32_t)net->m[p] > INHIBITOR_MUTEX_TOKEN_MAX - count) {
         return INHIBITOR_MUTEX_E_OVERFLOW;
     }
-    if (inhibitor_mutex_has_cap[p] != 0U && (uint64_t)net->m[p] + count > inhibitor_mutex_cap[p]) {
+    /* the capacity counts the tokens already promised by firings in flight */
+    if (inhibitor_mutex_has_cap[p] != 0U
+        && (uint64_t)net->m[p] + count > inhibitor_mutex_cap[p]) {
         return INHIBITOR_MUTEX_E_CAPACITY;
     }
     net->m[p] = (uint16_t)(net->m[p] + count);

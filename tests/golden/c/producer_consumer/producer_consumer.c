@@ -567,7 +567,9 @@ int producer_consumer_inject(producer_consumer_t *net, producer_consumer_place_t
     if (count > PRODUCER_CONSUMER_TOKEN_MAX || (uint32_t)net->m[p] > PRODUCER_CONSUMER_TOKEN_MAX - count) {
         return PRODUCER_CONSUMER_E_OVERFLOW;
     }
-    if (producer_consumer_has_cap[p] != 0U && (uint64_t)net->m[p] + count > producer_consumer_cap[p]) {
+    /* the capacity counts the tokens already promised by firings in flight */
+    if (producer_consumer_has_cap[p] != 0U
+        && (uint64_t)net->m[p] + net->pending[p] + count > producer_consumer_cap[p]) {
         return PRODUCER_CONSUMER_E_CAPACITY;
     }
     net->m[p] = (uint16_t)(net->m[p] + count);
