@@ -287,3 +287,19 @@ def test_unwritable_trace_is_a_clean_error(
     blocker.write_text("")
     assert main(["run", model, "--max-firings", "3", "--trace", str(blocker / "t.jsonl")]) == 2
     assert "cannot write the trace" in capsys.readouterr().err
+
+
+def test_run_loads_the_compiled_ir_like_the_model(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    model = str(Path(__file__).resolve().parent.parent / "models" / "producer_consumer.pnl")
+    ir = tmp_path / "net.json"
+    assert main(["compile", model, "--target", "runtime", "-o", str(ir)]) == 0
+    a, b = tmp_path / "a.jsonl", tmp_path / "b.jsonl"
+    assert main(["run", str(ir), "--until", "60", "--seed", "5", "--trace", str(a)]) == 0
+    assert main(["run", model, "--until", "60", "--seed", "5", "--trace", str(b)]) == 0
+    assert a.read_text() == b.read_text() and a.read_text()
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "something else"}')
+    assert main(["run", str(bad)]) == 2
+    assert "invalid compiled IR" in capsys.readouterr().err

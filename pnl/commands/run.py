@@ -47,7 +47,10 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         description="Run a .pnl model (without host connections) with the timed interpreter, "
         "or replay a firing sequence with --replay.",
     )
-    p.add_argument("model", help=".pnl or .pnml file")
+    p.add_argument(
+        "model",
+        help=".pnl or .pnml file, or compiled IR (.json from pnlc compile --target runtime)",
+    )
     p.add_argument("--net", help="the root net to use when the file has several")
     p.add_argument("--until", type=int, metavar="T", help="stop at time T (ticks)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="PRNG seed (default 0)")
@@ -84,7 +87,12 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def _load(path: str, net: str | None) -> Net:
-    """A ``.pnml`` file through the PNML reader, anything else through the front end."""
+    """A ``.pnml`` file through the PNML reader, a ``.json`` compiled IR through its
+    loader (no parser involved), anything else through the front end."""
+    if path.lower().endswith(".json"):
+        from pnl.runtime.irjson_load import load_net_json
+
+        return load_net_json(path)
     if path.lower().endswith((".pnml", ".xml")):
         from pnl.compiler.pnml_read import load_pnml
 
