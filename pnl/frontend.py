@@ -165,8 +165,8 @@ def _build(prog: _Program, root_module: ast.Module, net: str | None) -> Net:
     return elaborate(defs, root.name, diags)
 
 
-def load_file(path: str | Path, net: str | None = None) -> Net:
-    """Load the model in file ``path`` (see the module docstring)."""
+def _read_program(path: str | Path) -> tuple[_Program, ast.Module]:
+    """Stages 1 and 2 for the file ``path`` and its imports."""
     source = read_source(path)
     prog = _Program()
     module = prog.add(source, str(Path(path).resolve()))
@@ -174,6 +174,12 @@ def load_file(path: str | Path, net: str | None = None) -> Net:
         prog.load_imports(module, Path(path).parent)
     prog.diags.raise_if_errors()
     assert module is not None
+    return prog, module
+
+
+def load_file(path: str | Path, net: str | None = None) -> Net:
+    """Load the model in file ``path`` (see the module docstring)."""
+    prog, module = _read_program(path)
     return _build(prog, module, net)
 
 
@@ -190,13 +196,7 @@ def check_library(path: str | Path) -> list[str]:
     errors of the first failing stage.  Elaboration-time checks (values of
     parameters) need an instance, so they run only when a net uses the subnets.
     """
-    source = read_source(path)
-    prog = _Program()
-    module = prog.add(source, str(Path(path).resolve()))
-    if module is not None:
-        prog.load_imports(module, Path(path).parent)
-    prog.diags.raise_if_errors()
-    assert module is not None
+    prog, module = _read_program(path)
     decls: dict[str, ast.NetDecl] = {}
     for mod in prog.modules:
         for decl in mod.nets:
