@@ -67,7 +67,7 @@ class CompiledNet:
     cap_val: tuple[IntArray, ...]
     move: npt.NDArray[np.bool_]
     sure: npt.NDArray[np.bool_]
-    bounds: tuple[int, ...] | None = None  # proven bounds of every place (exact packing)
+    bounds: tuple[int | None, ...] | None = None  # proven bounds (None: unknown) per place
 
     @property
     def n_transitions(self) -> int:
@@ -92,8 +92,9 @@ def compile_net(
 ) -> CompiledNet:
     """Compile ``net`` (its arcs and capacities; timing, guards and priorities are ignored).
 
-    ``bounds`` are *proven* upper bounds of the places (e.g. from P-invariants); when every
-    place has one and they fit in 63 bits, markings are keyed by exact bit packing.
+    ``bounds`` are *proven* upper bounds of the places (e.g. from P-invariants, ``None`` when
+    unknown): they size the bit fields of the packed markings; the fields of the other places
+    start small and are widened when a marking needs it.
     """
     n_p, n_t = len(net.places), len(net.transitions)
     delta = np.zeros((n_t, n_p), dtype=np.int64)
@@ -139,9 +140,7 @@ def compile_net(
         cap_val=tuple(cap_v),
         move=np.array(move if move is not None else [True] * n_t, dtype=bool),
         sure=np.array(sure if sure is not None else [True] * n_t, dtype=bool),
-        bounds=tuple(int(b) for b in bounds)  # type: ignore[arg-type]
-        if bounds is not None and all(b is not None for b in bounds)
-        else None,
+        bounds=None if bounds is None else tuple(None if b is None else int(b) for b in bounds),
     )
 
 
@@ -525,28 +524,33 @@ class VectorExplorer:
         rng = np.random.default_rng(self.seed)
         coef = rng.integers(1, 2**63, size=n_p, dtype=np.uint64) * np.uint64(2) + np.uint64(1)
 
-        layout: Layout | None = None
-        if net.bounds is not None and n_p:
-            layout = Layout(net.bounds)
-        exact = layout is not None and layout.words == 1  # the key is the marking itself
-        wcoef = rng.integers(1, 2**63, size=max(1, layout.words if layout else 1), dtype=np.uint64)
-        wcoef = wcoef * np.uint64(2) + np.uint64(1)
+        # bit fields: proven bounds where known, else a small field widened on demand
+        known = net.bounds if net.bounds is not None else (None,) * n_p
+        cur = [
+            int(b) if b is not None else (1 << max(2, int(net.initial[p]).bit_length())) - 1
+            for p, b in enumerate(known)
+        ]
+        dyn = np.array([p for p in range(n_p) if known[p] is None], dtype=np.int64)
+        cur_dyn = np.array([cur[p] for p in dyn.tolist()], dtype=np.int64)
+        layout: Layout | None = Layout(cur) if n_p else None
+
+        def key_setup(lay: Layout | None) -> tuple[bool, npt.NDArray[np.uint64]]:
+            words = lay.words if lay is not None else 1
+            wc = rng.integers(1, 2**63, size=max(1, words), dtype=np.uint64)
+            return lay is not None and lay.words == 1, wc * np.uint64(2) + np.uint64(1)
+
+        exact, wcoef = key_setup(layout)  # exact: the key is the packed marking itself
 
         def encode(rows: IntArray) -> tuple[npt.NDArray[np.uint64], npt.NDArray[Any]]:
             """(64-bit keys, what the store keeps) for a batch of markings."""
-            if n_p == 0:
+            if layout is None:
                 return np.zeros(rows.shape[0], dtype=np.uint64), rows
+            words = layout.pack(rows)
+            if exact:
+                return words[:, 0].copy(), words
             with np.errstate(over="ignore"):
-                if layout is not None:
-                    words = layout.pack(rows)
-                    if exact:
-                        return words[:, 0].copy(), words
-                    wk: npt.NDArray[np.uint64] = (words * wcoef).sum(axis=1, dtype=np.uint64)
-                    return wk, words
-                out: npt.NDArray[np.uint64] = (rows.astype(np.uint64) * coef).sum(
-                    axis=1, dtype=np.uint64
-                )
-                return out, rows
+                wk: npt.NDArray[np.uint64] = (words * wcoef).sum(axis=1, dtype=np.uint64)
+            return wk, words
 
         store: _Store | _PackedStore = _PackedStore(layout) if layout else _Store(n_p)
         init = net.initial.reshape(1, n_p)
@@ -647,6 +651,28 @@ class VectorExplorer:
                     cand = frontier[rows] + net.delta[ts]
                 src = (rows + lo).astype(np.int32)
                 tr = ts.astype(tdtype)
+                if dyn.size:
+                    mx = cand[:, dyn].max(axis=0)
+                    if bool((mx > cur_dyn).any()):
+                        # a field is too narrow: widen it, re-pack the store, re-key the index
+                        for j, p in enumerate(dyn.tolist()):
+                            if mx[j] > cur[p]:
+                                width = max(int(mx[j]).bit_length() + 1, 2 * cur[p].bit_length())
+                                cur[p] = (1 << min(width, 62)) - 1
+                        cur_dyn = np.array([cur[p] for p in dyn.tolist()], dtype=np.int64)
+                        old_store = store
+                        layout = Layout(cur)
+                        exact, wcoef = key_setup(layout)
+                        store = _PackedStore(layout)
+                        all_keys = []
+                        for b0 in range(0, old_store.n, 65536):
+                            ks, pay = encode(old_store.rows(b0, min(old_store.n, b0 + 65536)))
+                            store.append(pay)
+                            all_keys.append(ks)
+                        del old_store
+                        ak = np.concatenate(all_keys)
+                        korder = np.argsort(ak, kind="stable")
+                        index = _Index(ak[korder], korder.astype(np.int32))
                 if int(cand.min()) < 0:
                     raise AssertionError("negative marking: compiled net is inconsistent")
                 keys, payload = encode(cand)

@@ -140,6 +140,28 @@ def test_budget_gives_partial_unknown() -> None:
     assert r.deadlock_free.status == "unknown"
 
 
+@pytest.mark.parametrize("limit", [3, 4, 100, 7000])
+def test_fields_widen_on_demand(limit: int) -> None:
+    """A place without a proven bound starts with a 2-bit field and is widened as needed."""
+    from pnl.compiler.statespace import VectorExplorer
+
+    b = NetBuilder("widen")
+    b.place("A", 1)
+    b.place("B")
+    b.place("C", 2)
+    b.transition("grow", pre={"A": 1}, post={"A": 1, "B": 7}, inhibit={"B": limit})
+    b.transition("move", pre={"B": 1, "C": 1}, post={"C": 1})
+    net = b.build()
+    ref, edges, dead = reference_bfs(net, 200_000)
+    for chunk in (16384, 2):
+        ss = VectorExplorer(chunk=chunk).explore(compile_net(net), Budget())
+        assert ss.complete and {ss.marking(i) for i in range(ss.n_states)} == ref
+        assert ss.n_edges == edges and ss.dead.size == dead
+        assert int(ss.column(1).max()) == max(m[1] for m in ref)
+        if chunk == 2:
+            break
+
+
 def test_memory_budget_gives_partial_unknown() -> None:
     b = NetBuilder("grow")
     b.place("A", 1)
