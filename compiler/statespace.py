@@ -8,10 +8,12 @@ changing either side of the interface.
 
 :class:`VectorExplorer` (the default) explores breadth first, one frontier chunk at a time,
 with every transition tested on the whole chunk at once (numpy).  Markings are stored once,
-in the smallest integer type that holds them; the visited set is a sorted array of 64-bit
-keys (a random linear hash of the marking) with the state index beside it.  Every key hit is
-verified against the stored marking, so a hash collision can never merge two states: it
-raises :class:`HashCollision` and :func:`explore` retries with another hash.
+bit-packed (:class:`Layout`): a place with a proven bound (P-invariants) gets just enough bits,
+the others start with 2 bits and are widened (the store re-packed) when a marking needs more.
+The visited set is a sorted array of 64-bit keys with the state index beside it: the key is
+the packed marking itself when it fits one word (exact), else a random linear hash of the
+words; every hash hit is verified against the stored marking, so a collision can never merge
+two states: it raises :class:`HashCollision` and :func:`explore` retries with another hash.
 
 States are numbered in breadth-first order, so ``parent`` links give shortest firing
 sequences (:meth:`StateSpace.path`).
@@ -522,7 +524,6 @@ class VectorExplorer:
         t0 = time.monotonic()
         n_p, n_t = net.n_places, net.n_transitions
         rng = np.random.default_rng(self.seed)
-        coef = rng.integers(1, 2**63, size=n_p, dtype=np.uint64) * np.uint64(2) + np.uint64(1)
 
         # bit fields: proven bounds where known, else a small field widened on demand
         known = net.bounds if net.bounds is not None else (None,) * n_p
