@@ -19,14 +19,26 @@ import tempfile
 from pathlib import Path
 
 CHILD = r"""
-import json, resource, sys, time
+import gc, json, resource, sys, time
 t0 = time.perf_counter()
 import pnl
 net = pnl.load(sys.argv[1])
 dt = time.perf_counter() - t0
 rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+# the parse alone, with our lexer and with Lark's own contextual lexer (the peer)
+from pnl.parser import parse
+from pnl.span import Source
+text = open(sys.argv[1], encoding="utf-8").read()
+parse_s = {}
+for reference in (False, True):
+    gc.disable()
+    t1 = time.perf_counter()
+    parse(Source(sys.argv[1], text), reference=reference)
+    parse_s["lark" if reference else "pnl"] = time.perf_counter() - t1
+    gc.enable()
 print(json.dumps({"seconds": dt, "places": len(net.places),
-                  "transitions": len(net.transitions), "max_rss_kib": rss}))
+                  "transitions": len(net.transitions), "max_rss_kib": rss,
+                  "parse_pnl": parse_s["pnl"], "parse_lark": parse_s["lark"]}))
 """
 
 
@@ -94,6 +106,10 @@ def report(title: str, r: dict[str, float]) -> None:
         f"{int(r['places'])} places: {r['seconds']:.2f} s, "
         f"{r['lines'] / r['seconds']:,.0f} lines/s, {r['transitions'] / r['seconds']:,.0f} "
         f"transitions/s, peak RSS {r['max_rss_kib'] / 1024:.0f} MiB"
+    )
+    print(
+        f"    parse only: pnl lexer {r['parse_pnl']:.2f} s, Lark's contextual lexer "
+        f"{r['parse_lark']:.2f} s: {r['parse_lark'] / r['parse_pnl']:.2f}x"
     )
 
 

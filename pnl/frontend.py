@@ -14,6 +14,9 @@ stage is reported at once):
 
 from __future__ import annotations
 
+import gc
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from pnl import ast
@@ -177,16 +180,45 @@ def _read_program(path: str | Path) -> tuple[_Program, ast.Module]:
     return prog, module
 
 
+@contextmanager
+def _no_gc() -> Iterator[None]:
+    """The front end builds many small acyclic objects: the cyclic collector only
+    slows it down (quadratically on big models), so it is paused meanwhile."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
 def load_file(path: str | Path, net: str | None = None) -> Net:
     """Load the model in file ``path`` (see the module docstring)."""
-    prog, module = _read_program(path)
-    return _build(prog, module, net)
+    with _no_gc():
+        prog, module = _read_program(path)
+        return _build(prog, module, net)
 
 
 def is_library(path: str | Path) -> bool:
     """True when the file parses and declares subnets but no root ``net``."""
-    module = parse(read_source(path))
+    with _no_gc():
+        module = parse(read_source(path))
+    return _is_library(module)
+
+
+def _is_library(module: ast.Module) -> bool:
     return bool(module.nets) and not any(d.is_root for d in module.nets)
+
+
+def check_file(path: str | Path, net: str | None = None) -> Net | list[str]:
+    """Load a model, or check a library: a file with subnets and no root ``net``
+    gives the list of its subnet names (see :func:`check_library`)."""
+    with _no_gc():
+        prog, module = _read_program(path)
+        if net is None and _is_library(module):
+            return _check_definitions(prog, module)
+        return _build(prog, module, net)
 
 
 def check_library(path: str | Path) -> list[str]:
@@ -196,7 +228,12 @@ def check_library(path: str | Path) -> list[str]:
     errors of the first failing stage.  Elaboration-time checks (values of
     parameters) need an instance, so they run only when a net uses the subnets.
     """
-    prog, module = _read_program(path)
+    with _no_gc():
+        prog, module = _read_program(path)
+        return _check_definitions(prog, module)
+
+
+def _check_definitions(prog: _Program, module: ast.Module) -> list[str]:
     decls: dict[str, ast.NetDecl] = {}
     for mod in prog.modules:
         for decl in mod.nets:
@@ -211,11 +248,11 @@ def check_library(path: str | Path) -> list[str]:
 
 def load_text(text: str, name: str = "<string>", net: str | None = None) -> Net:
     """Load a model from text; imports of paths are relative to the current directory."""
-    source = Source(name, text)
-    prog = _Program()
-    module = prog.add(source, name)
-    if module is not None:
-        prog.load_imports(module, None)
-    prog.diags.raise_if_errors()
-    assert module is not None
-    return _build(prog, module, net)
+    with _no_gc():
+        prog = _Program()
+        module = prog.add(Source(name, text), name)
+        if module is not None:
+            prog.load_imports(module, None)
+        prog.diags.raise_if_errors()
+        assert module is not None
+        return _build(prog, module, net)

@@ -20,6 +20,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from pnl import ast
 from pnl.diagnostics import Diagnostics
+from pnl.lexer import PnlLexer
 from pnl.span import Source, Span
 
 _GRAMMAR = Path(__file__).with_name("grammar.lark")
@@ -38,42 +39,33 @@ class _ToAst(Transformer[Token, Any]):
         self.file = "<string>"
 
     # -- spans: a rule's span covers its first to its last child that has one
-    def _first(self, item: Any) -> Span | None:
-        if isinstance(item, Token):
-            return self._tok(item)
-        if isinstance(item, list | tuple):
-            for x in item:
-                sp = self._first(x)
-                if sp is not None:
-                    return sp
+    @staticmethod
+    def _edge(item: Any, last: bool) -> tuple[int, int] | None:
+        """(line, col) where ``item`` starts, or where it ends if ``last``."""
+        kind = type(item)
+        if kind is Token:
+            if last:
+                return item.end_line, item.end_column
+            return item.line, item.column
+        if kind is list or kind is tuple:
+            for x in reversed(item) if last else item:
+                pos = _ToAst._edge(x, last)
+                if pos is not None:
+                    return pos
             return None
-        return getattr(item, "span", None)
-
-    def _last(self, item: Any) -> Span | None:
-        if isinstance(item, Token):
-            return self._tok(item)
-        if isinstance(item, list | tuple):
-            for x in reversed(item):
-                sp = self._last(x)
-                if sp is not None:
-                    return sp
+        span = getattr(item, "span", None)
+        if span is None:
             return None
-        return getattr(item, "span", None)
+        return (span.end_line, span.end_col) if last else (span.line, span.col)
 
     def _cover(self, ch: list[Any]) -> Span:
-        first, last = self._first(ch), self._last(ch)
+        first, last = self._edge(ch, False), self._edge(ch, True)
         if first is None or last is None:
             return Span(self.file, 0, 0, 0, 0)
-        return Span(self.file, first.line, first.col, last.end_line, last.end_col)
+        return Span(self.file, first[0], first[1], last[0], last[1])
 
     def _tok(self, tok: Token) -> Span:
-        return Span(
-            self.file,
-            tok.line or 0,
-            tok.column or 0,
-            tok.end_line or tok.line or 0,
-            tok.end_column or (tok.column or 0) + len(tok),
-        )
+        return Span(self.file, tok.line, tok.column, tok.end_line, tok.end_column)  # type: ignore[arg-type]
 
     # -- module
     def start(self, items: list[Any]) -> list[Any]:
@@ -286,11 +278,16 @@ class _ToAst(Transformer[Token, Any]):
 
 
 @functools.cache
-def lark_parser() -> Lark:
-    """The (cached) Lark LALR parser for the pnl grammar, building the AST as it parses."""
+def lark_parser(reference: bool = False) -> Lark:
+    """The (cached) Lark LALR parser for the pnl grammar, building the AST as it parses.
+
+    It scans with :class:`pnl.lexer.PnlLexer`; ``reference=True`` gives the same
+    parser with Lark's own contextual lexer (the tests compare the two).
+    """
     return Lark(
         _GRAMMAR.read_text(encoding="utf-8"),
         parser="lalr",
+        lexer="contextual" if reference else PnlLexer,
         maybe_placeholders=True,
         transformer=_ToAst(),
     )
@@ -414,7 +411,7 @@ def _blank_statement(text: str, offset: int) -> str:
     return text[:begin] + blanked + text[end:]
 
 
-def parse(source: Source) -> ast.Module:
+def parse(source: Source, reference: bool = False) -> ast.Module:
     """Parse one source; raises ``PnlError`` with all syntax errors found.
 
     After a syntax error the statement that holds it is blanked out and the
@@ -424,7 +421,7 @@ def parse(source: Source) -> ast.Module:
     diags = Diagnostics({source.name: source})
     text = source.text
     items: list[Any] | None = None
-    parser = lark_parser()
+    parser = lark_parser(reference)
     transformer = parser.options.transformer
     assert isinstance(transformer, _ToAst)
     transformer.file = source.name

@@ -20,16 +20,16 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     errors = []
-    from pnl.frontend import check_library, is_library
+    from pnl.frontend import check_file
 
     for path in args.model:
         try:
-            if args.net is None and not args.dump_ir and is_library(path):
-                names = check_library(path)
+            loaded = check_file(path, args.net)
+            if isinstance(loaded, list):
                 if not args.quiet:
-                    print(f"{path}: ok: library of {len(names)} subnets: {', '.join(names)}")
+                    print(f"{path}: ok: library of {len(loaded)} subnets: {', '.join(loaded)}")
                 continue
-            net = pnl.load(path, args.net)
+            net = loaded
         except pnl.PnlError as err:
             errors.append(err.render())
             continue

@@ -1,0 +1,95 @@
+"""A fast contextual lexer for the pnl grammar, plugged into Lark's LALR parser.
+
+Lark's own contextual lexer tries a regular expression per parser state; this
+one scans with a single regular expression and decides what a word or a number
+is from the terminals the parser accepts in its current state, exactly as the
+contextual lexer would:
+
+* a word that is a keyword is the keyword where the parser accepts it, else a
+  ``NAME`` where a name is accepted (so ``in``, ``read``, ``mutex`` can still name
+  things where no keyword fits), else the keyword (for a clear syntax error);
+* digits are an ``INT`` where the grammar wants an integer (``2*A``), else a
+  ``NUMBER``;
+* ``-o`` and ``--`` are arc kinds only where an arc kind is accepted, else ``-``.
+
+The tokens, their types and positions are those of Lark's lexer; the test suite
+parses every model with both and compares.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterator
+from typing import Any
+
+from lark.exceptions import UnexpectedCharacters
+from lark.lexer import Lexer, LexerState, Token
+
+_SCAN = re.compile(
+    r"""
+    (?P<ws>[ \t\f\r\n]+)
+  | (?P<comment>//[^\n]*|/\*(?:.|\n)*?\*/)
+  | (?P<word>[A-Za-z_][A-Za-z0-9_]*)
+  | (?P<number>[0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?)
+  | (?P<string>"(?:[^"\\\n]|\\.)*")
+  | (?P<cmp>==|!=|<=|>=|<|>)
+  | (?P<punct>->|-o|--|[{}();,:.=*+\-/])
+    """,
+    re.X,
+)
+_INT = re.compile(r"[0-9]+\Z")
+
+
+class PnlLexer(Lexer):
+    """Lark custom lexer (interface 2); see the module docstring."""
+
+    __future_interface__ = 2
+
+    def __init__(self, conf: Any) -> None:
+        self.strings: dict[str, str] = {}
+        for t in conf.terminals:
+            if t.pattern.type == "str":
+                self.strings[t.pattern.value] = t.name
+        self.keywords = {v: n for v, n in self.strings.items() if v[:1].isalpha() or v[:1] == "_"}
+
+    def lex(self, lexer_state: LexerState, parser_state: Any) -> Iterator[Token]:
+        text: str = lexer_state.text.text
+        states = parser_state.parse_conf.states
+        stack = parser_state.state_stack
+        strings, keywords = self.strings, self.keywords
+        scan = _SCAN.match
+        pos, line, line_start, end = 0, 1, 0, len(text)
+        while pos < end:
+            m = scan(text, pos)
+            if m is None:
+                col = pos - line_start + 1
+                accepts = set(states[stack[-1]])
+                raise UnexpectedCharacters(text, pos, line, col, allowed=accepts)
+            kind = m.lastgroup
+            value = m.group()
+            stop = m.end()
+            if kind == "ws" or kind == "comment":
+                nl = value.count("\n")
+                if nl:
+                    line += nl
+                    line_start = pos + value.rfind("\n") + 1
+                pos = stop
+                continue
+            accepts = states[stack[-1]]
+            if kind == "word":
+                ttype = keywords.get(value)
+                if ttype is None or (ttype not in accepts and "NAME" in accepts):
+                    ttype = "NAME"
+            elif kind == "number":
+                ttype = "INT" if "INT" in accepts and _INT.match(value) else "NUMBER"
+            elif kind == "string":
+                ttype = "STRING"
+            elif kind == "cmp":
+                ttype = "CMP"
+            else:
+                ttype = strings[value]
+                if value in ("-o", "--") and ttype not in accepts and "MINUS" in accepts:
+                    value, stop, ttype = "-", pos + 1, "MINUS"
+            col = pos - line_start + 1
+            yield Token(ttype, value, pos, line, col, line, col + (stop - pos), stop)
+            pos = stop
