@@ -23,7 +23,7 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-CORPUS = ROOT.parent / "shared" / "corpus"
+CORPUS = Path(os.environ.get("PNL_CORPUS", ROOT.parent / "shared" / "corpus"))
 
 
 def philosophers(n: int):  # type: ignore[no-untyped-def]

@@ -14,13 +14,13 @@ import json
 from pathlib import Path
 
 import pytest
+from conftest import CORPUS
 
 from pnl.cli import main
 from pnl.compiler.pnml_read import load_pnml
 from pnl.compiler.verify import Options, replay, verify
 
 ROOT = Path(__file__).resolve().parent.parent
-CORPUS = ROOT.parent / "shared" / "corpus"
 pytestmark = pytest.mark.skipif(not CORPUS.is_dir(), reason=f"corpus not found at {CORPUS}")
 
 LARGE = {"Kanban-PT-00005", "Railroad-PT-010", "SharedMemory-PT-000010"}
