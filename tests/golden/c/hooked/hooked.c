@@ -310,11 +310,12 @@ static uint32_t hooked_select(hooked_t *s)
 
 /* ------------------------------------------------------------------ in-flight heap */
 
-static inline bool hooked_earlier(const hooked_t *s, const hooked_inflight_t *a,
+/* a's (finish, seq) is earlier than b's; finishes are compared as distances from `now`. */
+static inline bool hooked_earlier(uint32_t now, const hooked_inflight_t *a,
     const hooked_inflight_t *b)
 {
-    const uint32_t da = (uint32_t)(a->finish - s->now);
-    const uint32_t db = (uint32_t)(b->finish - s->now);
+    const uint32_t da = (uint32_t)(a->finish - now);
+    const uint32_t db = (uint32_t)(b->finish - now);
     if (da != db) {
         return da < db;
     }
@@ -323,43 +324,53 @@ static inline bool hooked_earlier(const hooked_t *s, const hooked_inflight_t *a,
 
 static inline void hooked_heap_push(hooked_t *s, hooked_inflight_t e)
 {
+    hooked_inflight_t *const h = s->inflight;
+    const uint32_t now = s->now;
     uint32_t i = s->n_inflight;
-    s->n_inflight++;
+    s->n_inflight = i + 1U;
     while (i > 0U) {
         const uint32_t parent = (i - 1U) >> 1;
-        if (!hooked_earlier(s, &e, &s->inflight[parent])) {
+        if (!hooked_earlier(now, &e, &h[parent])) {
             break;
         }
-        s->inflight[i] = s->inflight[parent];
+        h[i] = h[parent];
         i = parent;
     }
-    s->inflight[i] = e;
+    h[i] = e;
 }
 
+/* Remove the earliest firing (the heap is not empty).  The hole left at the root goes down
+ * to a leaf along the earlier children (one comparison a level), then the last entry moves
+ * up from there; the keys are distinct, so the order of removals is that of (finish, seq). */
 static inline hooked_inflight_t hooked_heap_pop(hooked_t *s)
 {
-    const hooked_inflight_t top = s->inflight[0];
-    const uint32_t n = (uint32_t)s->n_inflight - 1U;
-    const hooked_inflight_t last = s->inflight[n];
+    hooked_inflight_t *const h = s->inflight;
+    const hooked_inflight_t top = h[0];
+    const uint32_t n = s->n_inflight - 1U;
+    const uint32_t now = s->now;
     uint32_t i = 0U;
-    s->n_inflight--;
-    for (;;) {
-        uint32_t c = 2U * i + 1U;
-        if (c >= n) {
-            break;
-        }
-        if (c + 1U < n && hooked_earlier(s, &s->inflight[c + 1U], &s->inflight[c])) {
+    uint32_t c = 1U;
+    s->n_inflight = n;
+    if (n == 0U) {
+        return top;
+    }
+    while (c < n) {
+        if (c + 1U < n && hooked_earlier(now, &h[c + 1U], &h[c])) {
             c++;
         }
-        if (!hooked_earlier(s, &s->inflight[c], &last)) {
+        h[i] = h[c];
+        i = c;
+        c = 2U * i + 1U;
+    }
+    while (i > 0U) {
+        const uint32_t parent = (i - 1U) >> 1;
+        if (!hooked_earlier(now, &h[n], &h[parent])) {
             break;
         }
-        s->inflight[i] = s->inflight[c];
-        i = c;
+        h[i] = h[parent];
+        i = parent;
     }
-    if (n > 0U) {
-        s->inflight[i] = last;
-    }
+    h[i] = h[n];
     return top;
 }
 

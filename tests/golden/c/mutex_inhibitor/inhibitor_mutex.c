@@ -238,11 +238,12 @@ static uint32_t inhibitor_mutex_select(inhibitor_mutex_t *s)
 
 /* ------------------------------------------------------------------ in-flight heap */
 
-static inline bool inhibitor_mutex_earlier(const inhibitor_mutex_t *s, const inhibitor_mutex_inflight_t *a,
+/* a's (finish, seq) is earlier than b's; finishes are compared as distances from `now`. */
+static inline bool inhibitor_mutex_earlier(uint32_t now, const inhibitor_mutex_inflight_t *a,
     const inhibitor_mutex_inflight_t *b)
 {
-    const uint32_t da = (uint32_t)(a->finish - s->now);
-    const uint32_t db = (uint32_t)(b->finish - s->now);
+    const uint32_t da = (uint32_t)(a->finish - now);
+    const uint32_t db = (uint32_t)(b->finish - now);
     if (da != db) {
         return da < db;
     }
@@ -251,43 +252,53 @@ static inline bool inhibitor_mutex_earlier(const inhibitor_mutex_t *s, const inh
 
 static inline void inhibitor_mutex_heap_push(inhibitor_mutex_t *s, inhibitor_mutex_inflight_t e)
 {
+    inhibitor_mutex_inflight_t *const h = s->inflight;
+    const uint32_t now = s->now;
     uint32_t i = s->n_inflight;
-    s->n_inflight++;
+    s->n_inflight = i + 1U;
     while (i > 0U) {
         const uint32_t parent = (i - 1U) >> 1;
-        if (!inhibitor_mutex_earlier(s, &e, &s->inflight[parent])) {
+        if (!inhibitor_mutex_earlier(now, &e, &h[parent])) {
             break;
         }
-        s->inflight[i] = s->inflight[parent];
+        h[i] = h[parent];
         i = parent;
     }
-    s->inflight[i] = e;
+    h[i] = e;
 }
 
+/* Remove the earliest firing (the heap is not empty).  The hole left at the root goes down
+ * to a leaf along the earlier children (one comparison a level), then the last entry moves
+ * up from there; the keys are distinct, so the order of removals is that of (finish, seq). */
 static inline inhibitor_mutex_inflight_t inhibitor_mutex_heap_pop(inhibitor_mutex_t *s)
 {
-    const inhibitor_mutex_inflight_t top = s->inflight[0];
-    const uint32_t n = (uint32_t)s->n_inflight - 1U;
-    const inhibitor_mutex_inflight_t last = s->inflight[n];
+    inhibitor_mutex_inflight_t *const h = s->inflight;
+    const inhibitor_mutex_inflight_t top = h[0];
+    const uint32_t n = s->n_inflight - 1U;
+    const uint32_t now = s->now;
     uint32_t i = 0U;
-    s->n_inflight--;
-    for (;;) {
-        uint32_t c = 2U * i + 1U;
-        if (c >= n) {
-            break;
-        }
-        if (c + 1U < n && inhibitor_mutex_earlier(s, &s->inflight[c + 1U], &s->inflight[c])) {
+    uint32_t c = 1U;
+    s->n_inflight = n;
+    if (n == 0U) {
+        return top;
+    }
+    while (c < n) {
+        if (c + 1U < n && inhibitor_mutex_earlier(now, &h[c + 1U], &h[c])) {
             c++;
         }
-        if (!inhibitor_mutex_earlier(s, &s->inflight[c], &last)) {
+        h[i] = h[c];
+        i = c;
+        c = 2U * i + 1U;
+    }
+    while (i > 0U) {
+        const uint32_t parent = (i - 1U) >> 1;
+        if (!inhibitor_mutex_earlier(now, &h[n], &h[parent])) {
             break;
         }
-        s->inflight[i] = s->inflight[c];
-        i = c;
+        h[i] = h[parent];
+        i = parent;
     }
-    if (n > 0U) {
-        s->inflight[i] = last;
-    }
+    h[i] = h[n];
     return top;
 }
 
