@@ -316,10 +316,10 @@ static inline bool hooked_earlier(uint32_t now, const hooked_inflight_t *a,
 {
     const uint32_t da = (uint32_t)(a->finish - now);
     const uint32_t db = (uint32_t)(b->finish - now);
-    if (da != db) {
-        return da < db;
-    }
-    return hooked_before(a->seq, b->seq);
+    /* one comparison, no branch (which firing ends first is data, not a pattern):
+     * 2 da < 2 db + [a.seq before b.seq] is da < db, or da == db and a started first */
+    const uint64_t seq_first = (uint64_t)((uint32_t)(a->seq - b->seq) >> 31);
+    return ((uint64_t)da << 1) < (((uint64_t)db << 1) | seq_first);
 }
 
 static inline void hooked_heap_push(hooked_t *s, hooked_inflight_t e)
@@ -355,9 +355,9 @@ static inline hooked_inflight_t hooked_heap_pop(hooked_t *s)
         return top;
     }
     while (c < n) {
-        if (c + 1U < n && hooked_earlier(now, &h[c + 1U], &h[c])) {
-            c++;
-        }
+        /* h[c + 1] is initialised even when c + 1 == n (the old last entry) */
+        const unsigned right = c + 1U < n ? 1U : 0U;
+        c += right & (hooked_earlier(now, &h[c + 1U], &h[c]) ? 1U : 0U);
         h[i] = h[c];
         i = c;
         c = 2U * i + 1U;

@@ -244,10 +244,10 @@ static inline bool inhibitor_mutex_earlier(uint32_t now, const inhibitor_mutex_i
 {
     const uint32_t da = (uint32_t)(a->finish - now);
     const uint32_t db = (uint32_t)(b->finish - now);
-    if (da != db) {
-        return da < db;
-    }
-    return inhibitor_mutex_before(a->seq, b->seq);
+    /* one comparison, no branch (which firing ends first is data, not a pattern):
+     * 2 da < 2 db + [a.seq before b.seq] is da < db, or da == db and a started first */
+    const uint64_t seq_first = (uint64_t)((uint32_t)(a->seq - b->seq) >> 31);
+    return ((uint64_t)da << 1) < (((uint64_t)db << 1) | seq_first);
 }
 
 static inline void inhibitor_mutex_heap_push(inhibitor_mutex_t *s, inhibitor_mutex_inflight_t e)
@@ -283,9 +283,9 @@ static inline inhibitor_mutex_inflight_t inhibitor_mutex_heap_pop(inhibitor_mute
         return top;
     }
     while (c < n) {
-        if (c + 1U < n && inhibitor_mutex_earlier(now, &h[c + 1U], &h[c])) {
-            c++;
-        }
+        /* h[c + 1] is initialised even when c + 1 == n (the old last entry) */
+        const unsigned right = c + 1U < n ? 1U : 0U;
+        c += right & (inhibitor_mutex_earlier(now, &h[c + 1U], &h[c]) ? 1U : 0U);
         h[i] = h[c];
         i = c;
         c = 2U * i + 1U;
