@@ -158,3 +158,22 @@ def test_swept_check_sees_corners_cut_between_steps() -> None:
     assert swept_overlap(G, (21, 10), (20, 16), (20, 10), (20, 15))
     assert not swept_overlap(G, (20, 10), (20, 16), (20, 10), (20, 15))  # only touching
     assert not swept_overlap(G, (10, 14), (12, 14), (11, 14), (11, 14))  # tips meet
+
+
+def test_second_test_sees_the_step_in_progress() -> None:
+    """The corner above, from the manager's side: arm 1 has stepped homeward out of the
+    x-overlap in its turn; the test before arm 2's turn must still call it a y-collision
+    (DX at both ends of arm 1's step), so arm 2, approaching in y, is halted in y."""
+    h = _host((21, 10), (20, 16), sd=0)
+    h.arms[2].ty = 8  # arm 2 moves up towards arm 1
+    assert not h.no_collision() and not h.x_collision()  # test 1: a y-collision
+    h.step_x(1, -1)  # arm 1's turn: out of the x-overlap, at (20, 10) one unit later
+    assert (h.dx(), h.swept_dx()) == (0, -1)
+    assert not h.no_collision() and not h.x_collision() and h.y_approaching(2)  # test 2
+    # a step started at an earlier instant is over: DX is the position's again
+    h._now = lambda: 1
+    assert h.swept_dx() == 0 and h.x_collision()
+    # retreating from DX = 0 is no x-overlap at either end: the other arm may reach out
+    h = _host((21, 10), (21, 16), sd=0)
+    h.step_x(1, -1)
+    assert h.swept_dx() == 0 and h.no_collision()

@@ -40,8 +40,8 @@ def test_fig8_sweep_completes_without_collision() -> None:
         assert row["completed"], row
         assert row["collisions"] == 0 and row["out_of_range"] == 0, row
         assert row["placed"] == row["components"]
-        if row["safety_distance"] != 0:  # SD = 0 lets arms touch: see docs/robot.md section 8
-            assert row["swept_collisions"] == 0, row
+        # nor between time steps, at every SD (docs/robot.md, section 8)
+        assert row["swept_collisions"] == 0, row
     one = [r for r in result.rows if r["robot"] == "one-arm"]
     assert all(r["performance"] == 1.0 for r in one)
 
@@ -55,7 +55,7 @@ def test_more_seeds_complete_without_collision(nets: dict[str, Net], seed: int) 
         runs.append(run_robot(nets["robot3"], comps, sd=sd))
         runs.append(run_robot(nets["robot4"], prepare(comps, "nearest", "split"), sd=sd))
     for r in runs:
-        assert r.completed and r.collisions == 0 and r.out_of_range == 0, r
+        assert r.completed and r.collisions == 0 and r.out_of_range == 0 and r.swept == 0, r
 
 
 def test_several_pcbs(nets: dict[str, Net]) -> None:
@@ -97,9 +97,9 @@ def test_idle_arm_without_parking_gets_stuck() -> None:
     arm's last target forever; HOMING / PARKING in arm.pnl is the fix."""
     naive = _net("naive/robot3_no_parking.pnl")
     comps = read_csv(MODELS / "components_200.csv")
-    r = run_robot(naive, comps, sd=0, limit=20_000)
+    r = run_robot(naive, comps, sd=1, limit=20_000)
     assert not r.completed and r.reason == "until" and r.placed < 200
-    assert run_robot(_net("robot3.pnl"), comps, sd=0).completed
+    assert run_robot(_net("robot3.pnl"), comps, sd=1).completed
 
 
 def test_in_turns_arms_never_share_the_space(nets: dict[str, Net], tmp_path: Path) -> None:

@@ -77,6 +77,8 @@ typedef struct arm {
     int has_job;
     component_t job;
     int steps;
+    uint32_t x_step_at; /* the instant at which its latest x step started (UINT32_MAX: none) */
+    int x_from;         /* the x at which that step started */
 } arm_t;
 
 typedef struct robot {
@@ -119,11 +121,23 @@ static void robot_reset(robot_t *r, const component_t *records, int n, int sd)
         arm_t *m = &r->arm[a];
         m->x = m->tx = m->gx = home_x(a);
         m->y = m->ty = m->gy = START_Y;
+        m->x_step_at = UINT32_MAX;
     }
 }
 
 static int dx(const robot_t *r) { return r->arm[2].x - r->arm[1].x; }
 static int dy(const robot_t *r) { return iabs(r->arm[1].y - r->arm[2].y) - THICKNESS; }
+
+/* DX at both ends of the steps in progress (started at this instant), the smaller: the
+ * test before arm 2's turn sees arm 1 during its step (host.py, swept_dx). */
+static int swept_dx(const robot_t *r)
+{
+    const uint32_t now = r->now(r->net);
+    const arm_t *a1 = &r->arm[1], *a2 = &r->arm[2];
+    const int x1 = a1->x_step_at == now ? imax(a1->x, a1->x_from) : a1->x;
+    const int x2 = a2->x_step_at == now ? imin(a2->x, a2->x_from) : a2->x;
+    return x2 - x1;
+}
 
 /* The independent collision checker: arm bodies as rectangles, in half steps. */
 static void record(robot_t *r)
@@ -195,7 +209,7 @@ static bool g_no_collision(void *u)
 static bool g_x_collision(void *u)
 {
     const robot_t *r = (const robot_t *)u;
-    return dx(r) >= r->sd_x;
+    return swept_dx(r) >= r->sd_x;
 }
 
 static bool g_x_deadlock(void *u)
@@ -245,6 +259,8 @@ static void a_step_x(void *u, int32_t arm, int32_t direction)
         fail(r, "step_x: the arm cannot step there");
         return;
     }
+    a->x_step_at = r->now(r->net); /* the step in progress during this time unit */
+    a->x_from = a->x;
     a->x = nx;
     a->steps++;
 }

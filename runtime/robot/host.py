@@ -15,7 +15,8 @@ Guards (``arm`` is 1 or 2)
 ``y_at_target(arm)``      the arm is at its target y
 ``y_off_target(arm)``     the arm still has to move in y
 ``no_collision``          ``DX > SD_x or DY > SD``  (the paper's test)
-``x_collision``           ``DX >= SD_x``: only reach-out threatens (else y-collision)
+``x_collision``           ``DX >= SD_x`` at both ends of the steps in progress: only
+                          reach-out threatens (else y-collision)
 ``x_deadlock``            both arms done in y and both want to reach out
 ``closer(arm)``           ``arm`` is strictly closer to its target than the other
 ``y_approaching(arm)``    the arm's next y step brings the arms closer in y
@@ -24,6 +25,28 @@ Guards (``arm`` is 1 or 2)
 ``SD`` is the safety distance in steps; ``SD_x = min(SD, home gap)`` (the
 home gap is 4 steps: the paper assumes an arm at home is out of the other's
 reach, which a larger x margin would contradict; see ``docs/robot.md``).
+
+**Between time steps.**  The host moves an arm when its step starts; it gets
+there one time unit later, while the other arm makes its own step.  The
+manager's second test of a time unit (before arm 2's turn) therefore sees arm 1
+*during* its step, and ``x_collision`` takes ``DX`` at both ends of it
+(``swept_dx``, the smaller): an arm still inside the x margin when its step
+began makes it a y-collision for the whole step, so the other arm is halted
+in y instead of stepping into the y-overlap while the first one is still
+leaving the x-overlap (a corner cut in continuous time, the checker's
+``swept``).  ``no_collision`` needs no such care: one arm's step changes DX or
+DY by one, so ``DX > SD_x`` or ``DY > SD`` after it means ``>= SD_x`` resp.
+``>= SD`` before it (see ``docs/robot.md``, section 8).
+
+>>> h = RobotHost({}, sd=0)
+>>> h.arms[1].x, h.arms[1].y, h.arms[2].x, h.arms[2].y = 24, 20, 23, 14
+>>> h.no_collision(), h.x_collision()     # x-overlap, the borders touching in y
+(False, False)
+>>> h.step_x(1, -1)                        # arm 1 steps out of the x-overlap ...
+>>> h.dx(), h.swept_dx()                   # ... but is in it until the step ends
+(0, -1)
+>>> h.no_collision(), h.x_collision()     # a y-collision: arm 2 is halted in y
+(False, False)
 
 Actions: ``read_record(arm)`` (the next record of the arm's file; at the end
 of the file a token goes into its ``END_OF_FILE`` place), ``begin_move(arm)``
@@ -85,6 +108,8 @@ class Arm:
     gy: int
     job: Component | None = None
     steps: int = 0  # motion steps taken
+    x_step_at: int = -1  # the instant at which its latest x step started
+    x_from: int = 0  # the x at which that step started
 
 
 class RobotHost(Host):
@@ -214,8 +239,18 @@ class RobotHost(Host):
         a = self.arms[arm]
         return (a.x, a.y)
 
-    def _dx(self) -> int:
+    def dx(self) -> int:
+        """``DX`` now (the arms' tips; a step in progress counts where it goes)."""
         return self.arms[2].x - self.arms[1].x
+
+    def swept_dx(self) -> int:
+        """``DX`` at both ends of the steps in progress (started at this instant), the
+        smaller; ``dx()`` when neither arm is stepping."""
+        now = self._now()
+        a1, a2 = self.arms[1], self.arms[2]
+        x1 = max(a1.x, a1.x_from) if a1.x_step_at == now else a1.x
+        x2 = min(a2.x, a2.x_from) if a2.x_step_at == now else a2.x
+        return x2 - x1
 
     def _dy(self) -> int:
         return abs(self.arms[1].y - self.arms[2].y) - self.g.thickness
@@ -269,11 +304,11 @@ class RobotHost(Host):
     # ------------------------------------------------------------ collision guards
     def no_collision(self) -> bool:
         sd_x, sd = self._sd()
-        return self._dx() > sd_x or self._dy() > sd
+        return self.dx() > sd_x or self._dy() > sd
 
     def x_collision(self) -> bool:
         sd_x, _ = self._sd()
-        return self._dx() >= sd_x
+        return self.swept_dx() >= sd_x
 
     def x_deadlock(self) -> bool:
         return (
@@ -306,6 +341,7 @@ class RobotHost(Host):
         nx = a.x + direction * self.g.outward(arm)
         if not self.g.in_reach(arm, (nx, a.y)):
             raise RobotError(f"arm {arm} cannot step to x = {nx * STEP_PX} px")
+        a.x_step_at, a.x_from = self._now(), a.x  # the step in progress during this unit
         a.x = nx
         a.steps += 1
 

@@ -4,7 +4,7 @@ The caller loads the net (this package never imports the front end)::
 
     net = pnl.load("models/dual_arm/robot3.pnl")
     result = run_robot(net, read_csv("models/dual_arm/components_100.csv"), sd=2)
-    result.steps, result.completed, result.collisions      # (2455, True, 0)
+    result.steps, result.completed, result.collisions      # (2480, True, 0)
 
 The run builds a :class:`~pnl.runtime.robot.host.RobotHost` on the component
 file(s), runs the :class:`~pnl.runtime.simulator.Simulator` until the net is
