@@ -64,7 +64,9 @@ class PnlLexer(Lexer):
             if m is None:
                 col = pos - line_start + 1
                 accepts = set(states[stack[-1]])
-                raise UnexpectedCharacters(text, pos, line, col, allowed=accepts)
+                raise UnexpectedCharacters(  # type: ignore[no-untyped-call]
+                    text, pos, line, col, allowed=accepts
+                )
             kind = m.lastgroup
             value = m.group()
             stop = m.end()
