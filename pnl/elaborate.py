@@ -39,7 +39,6 @@ from pnl.ir import (
     Transition,
 )
 from pnl.resolve import Definition
-from pnl.span import Span
 
 Value = int | float | str
 
@@ -320,9 +319,7 @@ class Elaborator:
         scope.names[p.name] = ix
 
     # ------------------------------------------------------------ transitions
-    def _arcs(
-        self, scope: Scope, arcs: list[ast.Arc], seen: set[tuple[int, str]], role: str
-    ) -> tuple[tuple[int, int], ...]:
+    def _arcs(self, scope: Scope, arcs: list[ast.Arc], role: str) -> tuple[tuple[int, int], ...]:
         merged: dict[int, int] = {}
         for arc in arcs:
             ix = self._resolve(scope, arc.ref)
@@ -397,11 +394,10 @@ class Elaborator:
                 action = self._call(scope, opt.value)  # type: ignore[arg-type]
         for role, arc in scope.d.extra_arcs.get(t.name, ()):
             groups[role].append(arc)
-        seen: set[tuple[int, str]] = set()
-        pre = self._arcs(scope, groups["input"], seen, "input")
-        post = self._arcs(scope, groups["output"], seen, "output")
-        inhibit = self._arcs(scope, groups["inhibit"], seen, "inhibit")
-        read = self._arcs(scope, groups["read"], seen, "read")
+        pre = self._arcs(scope, groups["input"], "input")
+        post = self._arcs(scope, groups["output"], "output")
+        inhibit = self._arcs(scope, groups["inhibit"], "inhibit")
+        read = self._arcs(scope, groups["read"], "read")
         if timing is None or priority is None:
             return
         ix = len(self.transitions)
@@ -536,4 +532,4 @@ def elaborate(defs: dict[str, Definition], root: str, diags: Diagnostics) -> Net
     return net
 
 
-__all__ = ["Elaborator", "elaborate", "Span"]
+__all__ = ["Elaborator", "elaborate"]
