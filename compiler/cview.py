@@ -258,6 +258,7 @@ class CView:
     any_timed: bool
     any_exponential: bool
     any_uniform: bool
+    any_long: bool  # some delay may reach CAL_BUCKETS (32): the in-flight heap is needed
     any_guard: bool
     any_action: bool
     any_read: bool
@@ -558,6 +559,12 @@ def build_view(
         any_timed=bool(timed),
         any_exponential=any(t.timing.kind is TimingKind.EXPONENTIAL for t in timed),
         any_uniform=any(t.timing.kind is TimingKind.UNIFORM for t in timed),
+        any_long=any(
+            t.timing.kind is TimingKind.EXPONENTIAL
+            or (t.timing.kind is TimingKind.FIXED and t.timing.delay >= 32)
+            or (t.timing.kind is TimingKind.UNIFORM and t.timing.high >= 32)
+            for t in timed
+        ),
         any_guard=any(t.guard is not None for t in net.transitions),
         any_action=any(t.action is not None for t in net.transitions),
         any_read=any(t.read for t in net.transitions),

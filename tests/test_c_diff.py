@@ -88,6 +88,43 @@ def test_host_schedule_matches() -> None:
             )
 
 
+def test_short_and_long_delays_interleave() -> None:
+    """Delays on both sides of the calendar's 32 buckets finish at the same instants.
+
+    Short delays (1 .. 31) go to the calendar, longer ones to the heap: firings of both that
+    end at one instant must complete in start order, as the interpreter's single queue does.
+    """
+    b = NetBuilder("mixed")
+    b.place("GO", initial=6)
+    delays = (1, 2, 31, 32, 33, 63, 64, 65, 96)
+    for d in delays:
+        b.place(f"Q{d}")
+    for d in delays:
+        b.transition(
+            f"T{d}", pre={"GO": 1}, post={f"Q{d}": 1}, timing=Timing(TimingKind.FIXED, delay=d)
+        )
+        b.transition(
+            f"R{d}",
+            pre={f"Q{d}": 1},
+            post={"GO": 1},
+            timing=Timing(TimingKind.FIXED, delay=96 - d + 1),
+        )
+    b.transition(
+        "X",
+        pre={"GO": 1},
+        post={"GO": 1},
+        timing=Timing(TimingKind.EXPONENTIAL, delay=1, mean=25.0),
+    )
+    b.transition(
+        "U", pre={"GO": 1}, post={"GO": 1}, timing=Timing(TimingKind.UNIFORM, low=20, high=45)
+    )
+    net = b.build()
+    exe = c_program(net)
+    for seed in range(3):
+        for policy in ("order", "random"):
+            assert_same(run_py(net, seed, policy, 2000, 600), run_c(exe, seed, policy, 2000, 600))
+
+
 def test_zeno_reported_alike() -> None:
     b = NetBuilder("zeno")
     b.place("A", initial=1)
@@ -122,7 +159,9 @@ def random_nets(draw: st.DrawFn) -> tuple[Net, list[tuple[int, str, int, int]]]:
         kind = draw(st.sampled_from(list(TimingKind)))
         timing = {
             TimingKind.IMMEDIATE: Timing(TimingKind.IMMEDIATE),
-            TimingKind.FIXED: Timing(TimingKind.FIXED, delay=draw(st.integers(0, 5))),
+            TimingKind.FIXED: Timing(
+                TimingKind.FIXED, delay=draw(st.sampled_from([0, 1, 2, 3, 4, 5, 31, 32, 33]))
+            ),
             TimingKind.EXPONENTIAL: Timing(
                 TimingKind.EXPONENTIAL,
                 delay=draw(st.integers(0, 3)),

@@ -326,8 +326,8 @@ static inline void hooked_heap_push(hooked_t *s, hooked_inflight_t e)
 {
     hooked_inflight_t *const h = s->inflight;
     const uint32_t now = s->now;
-    uint32_t i = s->n_inflight;
-    s->n_inflight = i + 1U;
+    uint32_t i = s->n_heap;
+    s->n_heap = i + 1U;
     while (i > 0U) {
         const uint32_t parent = (i - 1U) >> 1;
         if (!hooked_earlier(now, &e, &h[parent])) {
@@ -346,11 +346,11 @@ static inline hooked_inflight_t hooked_heap_pop(hooked_t *s)
 {
     hooked_inflight_t *const h = s->inflight;
     const hooked_inflight_t top = h[0];
-    const uint32_t n = s->n_inflight - 1U;
+    const uint32_t n = s->n_heap - 1U;
     const uint32_t now = s->now;
     uint32_t i = 0U;
     uint32_t c = 1U;
-    s->n_inflight = n;
+    s->n_heap = n;
     if (n == 0U) {
         return top;
     }
@@ -372,6 +372,92 @@ static inline hooked_inflight_t hooked_heap_pop(hooked_t *s)
     }
     h[i] = h[n];
     return top;
+}
+
+/* ------------------------------------------------------------------ calendar queue */
+
+/* Firings in flight with a delay d of 1 .. CAL_BUCKETS - 1 go to bucket (finish % CAL_BUCKETS),
+ * at its tail.  Every entry in flight ends at or after `now` and started at or before it, so the
+ * finishes of the calendar lie in now .. now + CAL_BUCKETS - 1: one finish a bucket, and a
+ * bucket's FIFO is in seq order (seq grows).  Longer delays go to the heap; the earliest
+ * firing is the earlier (finish, seq) of the due bucket's head and the heap's top. */
+#define HOOKED_SLOT_NONE 0xFFFFFFFFU
+
+static inline void hooked_cal_push(hooked_t *s, uint32_t finish, uint32_t seq, uint32_t t)
+{
+    const uint32_t k = s->cal_free;
+    const uint32_t b = finish & (HOOKED_CAL_BUCKETS - 1U);
+    const uint32_t bit = 1U << b;
+    hooked_slot_t *const e = &s->slots[k];
+    s->cal_free = e->next;
+    e->seq = seq;
+    e->transition = (uint8_t)t;
+    /* the last entry of a bucket is its tail: its `next` is not read */
+    if ((s->cal_bits & bit) != 0U) {
+        s->slots[s->cal_tail[b]].next = k;
+    } else {
+        s->cal_head[b] = k;
+        s->cal_bits |= bit;
+    }
+    s->cal_tail[b] = k;
+}
+
+/* The earliest finish in flight into *finish; false if nothing is in flight. */
+static inline bool hooked_next_finish(const hooked_t *s, uint32_t *finish)
+{
+    const uint32_t now = s->now;
+    uint32_t best = 0U;
+    bool any = false;
+    if (s->cal_bits != 0U) {
+        const uint32_t r = now & (HOOKED_CAL_BUCKETS - 1U);
+        const uint32_t rot = (s->cal_bits >> r) | (s->cal_bits << ((32U - r) & 31U));
+        best = now + hooked_ctz(rot);
+        any = true;
+    }
+    if (s->n_heap > 0U) {
+        const uint32_t h = s->inflight[0].finish;
+        if (!any || (uint32_t)(h - now) < (uint32_t)(best - now)) {
+            best = h;
+        }
+        any = true;
+    }
+    *finish = best;
+    return any;
+}
+
+/* Remove the head of bucket b (not empty) into *r, which ends at `now`. */
+static inline void hooked_cal_pop(hooked_t *s, uint32_t b, uint32_t now,
+    hooked_inflight_t *r)
+{
+    const uint32_t k = s->cal_head[b];
+    hooked_slot_t *const e = &s->slots[k];
+    r->finish = now;
+    r->seq = e->seq;
+    r->transition = e->transition;
+    if (k == s->cal_tail[b]) {
+        s->cal_bits &= ~(1U << b);
+    } else {
+        s->cal_head[b] = e->next;
+    }
+    e->next = s->cal_free;
+    s->cal_free = k;
+}
+
+/* Remove the earliest firing in flight into *r if it ends at `now`; false if none does. */
+static inline bool hooked_pop_due(hooked_t *s, uint32_t now, hooked_inflight_t *r)
+{
+    const uint32_t b = now & (HOOKED_CAL_BUCKETS - 1U);
+    const bool heap_due = s->n_heap > 0U && s->inflight[0].finish == now;
+    if ((s->cal_bits & (1U << b)) != 0U
+        && !(heap_due && hooked_before(s->inflight[0].seq, s->slots[s->cal_head[b]].seq))) {
+        hooked_cal_pop(s, b, now, r);
+    } else if (heap_due) {
+        *r = hooked_heap_pop(s);
+    } else {
+        return false;
+    }
+    s->n_inflight--;
+    return true;
 }
 
 /* ------------------------------------------------------------------ firing */
@@ -450,9 +536,14 @@ static int hooked_start(hooked_t *s, uint32_t t)
             }
         }
         e.finish = s->now + d;
-        e.seq = seq;
-        e.transition = (uint8_t)t;
-        hooked_heap_push(s, e);
+        s->n_inflight++;
+        if (d < HOOKED_CAL_BUCKETS) {
+            hooked_cal_push(s, e.finish, seq, t);
+        } else {
+            e.seq = seq;
+            e.transition = (uint8_t)t;
+            hooked_heap_push(s, e);
+        }
         hooked_emit(s, HOOKED_EV_START, seq, t, e.finish, 0U, 0U);
     }
     return HOOKED_OK;
@@ -463,8 +554,9 @@ static int hooked_start(hooked_t *s, uint32_t t)
 static int32_t hooked_instant(hooked_t *s, uint32_t limit)
 {
     int32_t n = 0;
-    while (s->n_inflight > 0U && !hooked_before(s->now, s->inflight[0].finish)) {
-        const hooked_inflight_t e = hooked_heap_pop(s);
+    const uint32_t now = s->now;
+    hooked_inflight_t e;
+    while (hooked_pop_due(s, now, &e)) {
         int rc;
         uint32_t i;
         for (i = hooked_post_start[e.transition]; i < hooked_post_start[e.transition + 1U]; i++) {
@@ -544,6 +636,18 @@ int hooked_init(hooked_t *net, const hooked_hooks_t *hooks, uint64_t seed,
         net->summary[i] = 0U;
     }
     net->n_inflight = 0U;
+    net->n_heap = 0U;
+    for (i = 0U; i < HOOKED_CAL_BUCKETS; i++) {
+        net->cal_head[i] = HOOKED_SLOT_NONE;
+        net->cal_tail[i] = HOOKED_SLOT_NONE;
+    }
+    for (i = 0U; i < (uint32_t)HOOKED_MAX_INFLIGHT; i++) {
+        net->slots[i].seq = 0U;
+        net->slots[i].next = i + 1U < (uint32_t)HOOKED_MAX_INFLIGHT ? i + 1U : HOOKED_SLOT_NONE;
+        net->slots[i].transition = 0U;
+    }
+    net->cal_bits = 0U;
+    net->cal_free = 0U;
     net->now = 0U;
     net->seq = 0U;
     net->instant_starts = 0U;
@@ -576,6 +680,7 @@ static int32_t hooked_run_to(hooked_t *net, hooked_tick_t now, uint32_t limit,
     bool wake)
 {
     int32_t total = 0;
+    uint32_t next = 0U;
     int rc = hooked_usable(net);
     if (rc != HOOKED_OK) {
         return rc;
@@ -608,11 +713,10 @@ static int32_t hooked_run_to(hooked_t *net, hooked_tick_t now, uint32_t limit,
             }
             net->fresh = 0U;
         }
-        if (net->n_inflight > 0U
-            && (wake ? !hooked_before(now, net->inflight[0].finish)
-                     : hooked_before(net->inflight[0].finish, now))) {
-            if (net->inflight[0].finish != net->now) {
-                net->now = net->inflight[0].finish;
+        if (hooked_next_finish(net, &next)
+            && (wake ? !hooked_before(now, next) : hooked_before(next, now))) {
+            if (next != net->now) {
+                net->now = next;
                 net->instant_starts = 0U;
             }
         } else if (net->now != now) {
@@ -746,11 +850,7 @@ int hooked_next_deadline(const hooked_t *net, hooked_tick_t *deadline)
     if (net == NULL || deadline == NULL || net->magic != HOOKED_MAGIC) {
         return HOOKED_E_ARG;
     }
-    if (net->n_inflight == 0U) {
-        return 0;
-    }
-    *deadline = net->inflight[0].finish;
-    return 1;
+    return hooked_next_finish(net, deadline) ? 1 : 0;
 }
 
 hooked_tick_t hooked_now(const hooked_t *net)

@@ -236,70 +236,78 @@ static uint32_t inhibitor_mutex_select(inhibitor_mutex_t *s)
     return s->tied[pnl_prng_next_u64(s->prng) % n_tied];
 }
 
-/* ------------------------------------------------------------------ in-flight heap */
+/* ------------------------------------------------------------------ calendar queue */
 
-/* a's (finish, seq) is earlier than b's; finishes are compared as distances from `now`. */
-static inline bool inhibitor_mutex_earlier(uint32_t now, const inhibitor_mutex_inflight_t *a,
-    const inhibitor_mutex_inflight_t *b)
+/* Firings in flight with a delay d of 1 .. CAL_BUCKETS - 1 go to bucket (finish % CAL_BUCKETS),
+ * at its tail.  Every entry in flight ends at or after `now` and started at or before it, so the
+ * finishes of the calendar lie in now .. now + CAL_BUCKETS - 1: one finish a bucket, and a
+ * bucket's FIFO is in seq order (seq grows).  Longer delays go to the heap; the earliest
+ * firing is the earlier (finish, seq) of the due bucket's head and the heap's top. */
+#define INHIBITOR_MUTEX_SLOT_NONE 0xFFFFFFFFU
+
+static inline void inhibitor_mutex_cal_push(inhibitor_mutex_t *s, uint32_t finish, uint32_t seq, uint32_t t)
 {
-    const uint32_t da = (uint32_t)(a->finish - now);
-    const uint32_t db = (uint32_t)(b->finish - now);
-    /* one comparison, no branch (which firing ends first is data, not a pattern):
-     * 2 da < 2 db + [a.seq before b.seq] is da < db, or da == db and a started first */
-    const uint64_t seq_first = (uint64_t)((uint32_t)(a->seq - b->seq) >> 31);
-    return ((uint64_t)da << 1) < (((uint64_t)db << 1) | seq_first);
+    const uint32_t k = s->cal_free;
+    const uint32_t b = finish & (INHIBITOR_MUTEX_CAL_BUCKETS - 1U);
+    const uint32_t bit = 1U << b;
+    inhibitor_mutex_slot_t *const e = &s->slots[k];
+    s->cal_free = e->next;
+    e->seq = seq;
+    e->transition = (uint8_t)t;
+    /* the last entry of a bucket is its tail: its `next` is not read */
+    if ((s->cal_bits & bit) != 0U) {
+        s->slots[s->cal_tail[b]].next = k;
+    } else {
+        s->cal_head[b] = k;
+        s->cal_bits |= bit;
+    }
+    s->cal_tail[b] = k;
 }
 
-static inline void inhibitor_mutex_heap_push(inhibitor_mutex_t *s, inhibitor_mutex_inflight_t e)
+/* The earliest finish in flight into *finish; false if nothing is in flight. */
+static inline bool inhibitor_mutex_next_finish(const inhibitor_mutex_t *s, uint32_t *finish)
 {
-    inhibitor_mutex_inflight_t *const h = s->inflight;
     const uint32_t now = s->now;
-    uint32_t i = s->n_inflight;
-    s->n_inflight = i + 1U;
-    while (i > 0U) {
-        const uint32_t parent = (i - 1U) >> 1;
-        if (!inhibitor_mutex_earlier(now, &e, &h[parent])) {
-            break;
-        }
-        h[i] = h[parent];
-        i = parent;
+    uint32_t best = 0U;
+    bool any = false;
+    if (s->cal_bits != 0U) {
+        const uint32_t r = now & (INHIBITOR_MUTEX_CAL_BUCKETS - 1U);
+        const uint32_t rot = (s->cal_bits >> r) | (s->cal_bits << ((32U - r) & 31U));
+        best = now + inhibitor_mutex_ctz(rot);
+        any = true;
     }
-    h[i] = e;
+    *finish = best;
+    return any;
 }
 
-/* Remove the earliest firing (the heap is not empty).  The hole left at the root goes down
- * to a leaf along the earlier children (one comparison a level), then the last entry moves
- * up from there; the keys are distinct, so the order of removals is that of (finish, seq). */
-static inline inhibitor_mutex_inflight_t inhibitor_mutex_heap_pop(inhibitor_mutex_t *s)
+/* Remove the head of bucket b (not empty) into *r, which ends at `now`. */
+static inline void inhibitor_mutex_cal_pop(inhibitor_mutex_t *s, uint32_t b, uint32_t now,
+    inhibitor_mutex_inflight_t *r)
 {
-    inhibitor_mutex_inflight_t *const h = s->inflight;
-    const inhibitor_mutex_inflight_t top = h[0];
-    const uint32_t n = s->n_inflight - 1U;
-    const uint32_t now = s->now;
-    uint32_t i = 0U;
-    uint32_t c = 1U;
-    s->n_inflight = n;
-    if (n == 0U) {
-        return top;
+    const uint32_t k = s->cal_head[b];
+    inhibitor_mutex_slot_t *const e = &s->slots[k];
+    r->finish = now;
+    r->seq = e->seq;
+    r->transition = e->transition;
+    if (k == s->cal_tail[b]) {
+        s->cal_bits &= ~(1U << b);
+    } else {
+        s->cal_head[b] = e->next;
     }
-    while (c < n) {
-        /* h[c + 1] is initialised even when c + 1 == n (the old last entry) */
-        const unsigned right = c + 1U < n ? 1U : 0U;
-        c += right & (inhibitor_mutex_earlier(now, &h[c + 1U], &h[c]) ? 1U : 0U);
-        h[i] = h[c];
-        i = c;
-        c = 2U * i + 1U;
+    e->next = s->cal_free;
+    s->cal_free = k;
+}
+
+/* Remove the earliest firing in flight into *r if it ends at `now`; false if none does. */
+static inline bool inhibitor_mutex_pop_due(inhibitor_mutex_t *s, uint32_t now, inhibitor_mutex_inflight_t *r)
+{
+    const uint32_t b = now & (INHIBITOR_MUTEX_CAL_BUCKETS - 1U);
+    if ((s->cal_bits & (1U << b)) == 0U) {
+        return false;
     }
-    while (i > 0U) {
-        const uint32_t parent = (i - 1U) >> 1;
-        if (!inhibitor_mutex_earlier(now, &h[n], &h[parent])) {
-            break;
-        }
-        h[i] = h[parent];
-        i = parent;
-    }
-    h[i] = h[n];
-    return top;
+    inhibitor_mutex_cal_pop(s, b, now, r);
+    s->n_inflight--;
+    return true;
 }
 
 /* ------------------------------------------------------------------ firing */
@@ -364,9 +372,8 @@ static int inhibitor_mutex_start(inhibitor_mutex_t *s, uint32_t t)
             return INHIBITOR_MUTEX_E_INFLIGHT_FULL;
         }
         e.finish = s->now + d;
-        e.seq = seq;
-        e.transition = (uint8_t)t;
-        inhibitor_mutex_heap_push(s, e);
+        s->n_inflight++;
+        inhibitor_mutex_cal_push(s, e.finish, seq, t); /* every delay is below CAL_BUCKETS */
         inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_START, seq, t, e.finish, 0U, 0U);
     }
     return INHIBITOR_MUTEX_OK;
@@ -377,8 +384,9 @@ static int inhibitor_mutex_start(inhibitor_mutex_t *s, uint32_t t)
 static int32_t inhibitor_mutex_instant(inhibitor_mutex_t *s, uint32_t limit)
 {
     int32_t n = 0;
-    while (s->n_inflight > 0U && !inhibitor_mutex_before(s->now, s->inflight[0].finish)) {
-        const inhibitor_mutex_inflight_t e = inhibitor_mutex_heap_pop(s);
+    const uint32_t now = s->now;
+    inhibitor_mutex_inflight_t e;
+    while (inhibitor_mutex_pop_due(s, now, &e)) {
         int rc;
         rc = inhibitor_mutex_produce(s, e.transition);
         if (rc != INHIBITOR_MUTEX_OK) {
@@ -448,6 +456,17 @@ int inhibitor_mutex_init(inhibitor_mutex_t *net, const inhibitor_mutex_hooks_t *
         net->summary[i] = 0U;
     }
     net->n_inflight = 0U;
+    for (i = 0U; i < INHIBITOR_MUTEX_CAL_BUCKETS; i++) {
+        net->cal_head[i] = INHIBITOR_MUTEX_SLOT_NONE;
+        net->cal_tail[i] = INHIBITOR_MUTEX_SLOT_NONE;
+    }
+    for (i = 0U; i < (uint32_t)INHIBITOR_MUTEX_MAX_INFLIGHT; i++) {
+        net->slots[i].seq = 0U;
+        net->slots[i].next = i + 1U < (uint32_t)INHIBITOR_MUTEX_MAX_INFLIGHT ? i + 1U : INHIBITOR_MUTEX_SLOT_NONE;
+        net->slots[i].transition = 0U;
+    }
+    net->cal_bits = 0U;
+    net->cal_free = 0U;
     net->now = 0U;
     net->seq = 0U;
     net->instant_starts = 0U;
@@ -480,6 +499,7 @@ static int32_t inhibitor_mutex_run_to(inhibitor_mutex_t *net, inhibitor_mutex_ti
     bool wake)
 {
     int32_t total = 0;
+    uint32_t next = 0U;
     int rc = inhibitor_mutex_usable(net);
     if (rc != INHIBITOR_MUTEX_OK) {
         return rc;
@@ -512,11 +532,10 @@ static int32_t inhibitor_mutex_run_to(inhibitor_mutex_t *net, inhibitor_mutex_ti
             }
             net->fresh = 0U;
         }
-        if (net->n_inflight > 0U
-            && (wake ? !inhibitor_mutex_before(now, net->inflight[0].finish)
-                     : inhibitor_mutex_before(net->inflight[0].finish, now))) {
-            if (net->inflight[0].finish != net->now) {
-                net->now = net->inflight[0].finish;
+        if (inhibitor_mutex_next_finish(net, &next)
+            && (wake ? !inhibitor_mutex_before(now, next) : inhibitor_mutex_before(next, now))) {
+            if (next != net->now) {
+                net->now = next;
                 net->instant_starts = 0U;
             }
         } else if (net->now != now) {
@@ -650,11 +669,7 @@ int inhibitor_mutex_next_deadline(const inhibitor_mutex_t *net, inhibitor_mutex_
     if (net == NULL || deadline == NULL || net->magic != INHIBITOR_MUTEX_MAGIC) {
         return INHIBITOR_MUTEX_E_ARG;
     }
-    if (net->n_inflight == 0U) {
-        return 0;
-    }
-    *deadline = net->inflight[0].finish;
-    return 1;
+    return inhibitor_mutex_next_finish(net, deadline) ? 1 : 0;
 }
 
 inhibitor_mutex_tick_t inhibitor_mutex_now(const inhibitor_mutex_t *net)

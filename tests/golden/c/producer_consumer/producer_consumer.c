@@ -230,70 +230,78 @@ static uint32_t producer_consumer_select(producer_consumer_t *s)
     return s->tied[pnl_prng_next_u64(s->prng) % n_tied];
 }
 
-/* ------------------------------------------------------------------ in-flight heap */
+/* ------------------------------------------------------------------ calendar queue */
 
-/* a's (finish, seq) is earlier than b's; finishes are compared as distances from `now`. */
-static inline bool producer_consumer_earlier(uint32_t now, const producer_consumer_inflight_t *a,
-    const producer_consumer_inflight_t *b)
+/* Firings in flight with a delay d of 1 .. CAL_BUCKETS - 1 go to bucket (finish % CAL_BUCKETS),
+ * at its tail.  Every entry in flight ends at or after `now` and started at or before it, so the
+ * finishes of the calendar lie in now .. now + CAL_BUCKETS - 1: one finish a bucket, and a
+ * bucket's FIFO is in seq order (seq grows).  Longer delays go to the heap; the earliest
+ * firing is the earlier (finish, seq) of the due bucket's head and the heap's top. */
+#define PRODUCER_CONSUMER_SLOT_NONE 0xFFFFFFFFU
+
+static inline void producer_consumer_cal_push(producer_consumer_t *s, uint32_t finish, uint32_t seq, uint32_t t)
 {
-    const uint32_t da = (uint32_t)(a->finish - now);
-    const uint32_t db = (uint32_t)(b->finish - now);
-    /* one comparison, no branch (which firing ends first is data, not a pattern):
-     * 2 da < 2 db + [a.seq before b.seq] is da < db, or da == db and a started first */
-    const uint64_t seq_first = (uint64_t)((uint32_t)(a->seq - b->seq) >> 31);
-    return ((uint64_t)da << 1) < (((uint64_t)db << 1) | seq_first);
+    const uint32_t k = s->cal_free;
+    const uint32_t b = finish & (PRODUCER_CONSUMER_CAL_BUCKETS - 1U);
+    const uint32_t bit = 1U << b;
+    producer_consumer_slot_t *const e = &s->slots[k];
+    s->cal_free = e->next;
+    e->seq = seq;
+    e->transition = (uint8_t)t;
+    /* the last entry of a bucket is its tail: its `next` is not read */
+    if ((s->cal_bits & bit) != 0U) {
+        s->slots[s->cal_tail[b]].next = k;
+    } else {
+        s->cal_head[b] = k;
+        s->cal_bits |= bit;
+    }
+    s->cal_tail[b] = k;
 }
 
-static inline void producer_consumer_heap_push(producer_consumer_t *s, producer_consumer_inflight_t e)
+/* The earliest finish in flight into *finish; false if nothing is in flight. */
+static inline bool producer_consumer_next_finish(const producer_consumer_t *s, uint32_t *finish)
 {
-    producer_consumer_inflight_t *const h = s->inflight;
     const uint32_t now = s->now;
-    uint32_t i = s->n_inflight;
-    s->n_inflight = i + 1U;
-    while (i > 0U) {
-        const uint32_t parent = (i - 1U) >> 1;
-        if (!producer_consumer_earlier(now, &e, &h[parent])) {
-            break;
-        }
-        h[i] = h[parent];
-        i = parent;
+    uint32_t best = 0U;
+    bool any = false;
+    if (s->cal_bits != 0U) {
+        const uint32_t r = now & (PRODUCER_CONSUMER_CAL_BUCKETS - 1U);
+        const uint32_t rot = (s->cal_bits >> r) | (s->cal_bits << ((32U - r) & 31U));
+        best = now + producer_consumer_ctz(rot);
+        any = true;
     }
-    h[i] = e;
+    *finish = best;
+    return any;
 }
 
-/* Remove the earliest firing (the heap is not empty).  The hole left at the root goes down
- * to a leaf along the earlier children (one comparison a level), then the last entry moves
- * up from there; the keys are distinct, so the order of removals is that of (finish, seq). */
-static inline producer_consumer_inflight_t producer_consumer_heap_pop(producer_consumer_t *s)
+/* Remove the head of bucket b (not empty) into *r, which ends at `now`. */
+static inline void producer_consumer_cal_pop(producer_consumer_t *s, uint32_t b, uint32_t now,
+    producer_consumer_inflight_t *r)
 {
-    producer_consumer_inflight_t *const h = s->inflight;
-    const producer_consumer_inflight_t top = h[0];
-    const uint32_t n = s->n_inflight - 1U;
-    const uint32_t now = s->now;
-    uint32_t i = 0U;
-    uint32_t c = 1U;
-    s->n_inflight = n;
-    if (n == 0U) {
-        return top;
+    const uint32_t k = s->cal_head[b];
+    producer_consumer_slot_t *const e = &s->slots[k];
+    r->finish = now;
+    r->seq = e->seq;
+    r->transition = e->transition;
+    if (k == s->cal_tail[b]) {
+        s->cal_bits &= ~(1U << b);
+    } else {
+        s->cal_head[b] = e->next;
     }
-    while (c < n) {
-        /* h[c + 1] is initialised even when c + 1 == n (the old last entry) */
-        const unsigned right = c + 1U < n ? 1U : 0U;
-        c += right & (producer_consumer_earlier(now, &h[c + 1U], &h[c]) ? 1U : 0U);
-        h[i] = h[c];
-        i = c;
-        c = 2U * i + 1U;
+    e->next = s->cal_free;
+    s->cal_free = k;
+}
+
+/* Remove the earliest firing in flight into *r if it ends at `now`; false if none does. */
+static inline bool producer_consumer_pop_due(producer_consumer_t *s, uint32_t now, producer_consumer_inflight_t *r)
+{
+    const uint32_t b = now & (PRODUCER_CONSUMER_CAL_BUCKETS - 1U);
+    if ((s->cal_bits & (1U << b)) == 0U) {
+        return false;
     }
-    while (i > 0U) {
-        const uint32_t parent = (i - 1U) >> 1;
-        if (!producer_consumer_earlier(now, &h[n], &h[parent])) {
-            break;
-        }
-        h[i] = h[parent];
-        i = parent;
-    }
-    h[i] = h[n];
-    return top;
+    producer_consumer_cal_pop(s, b, now, r);
+    s->n_inflight--;
+    return true;
 }
 
 /* ------------------------------------------------------------------ firing */
@@ -365,9 +373,8 @@ static int producer_consumer_start(producer_consumer_t *s, uint32_t t)
             }
         }
         e.finish = s->now + d;
-        e.seq = seq;
-        e.transition = (uint8_t)t;
-        producer_consumer_heap_push(s, e);
+        s->n_inflight++;
+        producer_consumer_cal_push(s, e.finish, seq, t); /* every delay is below CAL_BUCKETS */
         producer_consumer_emit(s, PRODUCER_CONSUMER_EV_START, seq, t, e.finish, 0U, 0U);
     }
     return PRODUCER_CONSUMER_OK;
@@ -378,8 +385,9 @@ static int producer_consumer_start(producer_consumer_t *s, uint32_t t)
 static int32_t producer_consumer_instant(producer_consumer_t *s, uint32_t limit)
 {
     int32_t n = 0;
-    while (s->n_inflight > 0U && !producer_consumer_before(s->now, s->inflight[0].finish)) {
-        const producer_consumer_inflight_t e = producer_consumer_heap_pop(s);
+    const uint32_t now = s->now;
+    producer_consumer_inflight_t e;
+    while (producer_consumer_pop_due(s, now, &e)) {
         int rc;
         uint32_t i;
         for (i = producer_consumer_post_start[e.transition]; i < producer_consumer_post_start[e.transition + 1U]; i++) {
@@ -456,6 +464,17 @@ int producer_consumer_init(producer_consumer_t *net, const producer_consumer_hoo
         net->summary[i] = 0U;
     }
     net->n_inflight = 0U;
+    for (i = 0U; i < PRODUCER_CONSUMER_CAL_BUCKETS; i++) {
+        net->cal_head[i] = PRODUCER_CONSUMER_SLOT_NONE;
+        net->cal_tail[i] = PRODUCER_CONSUMER_SLOT_NONE;
+    }
+    for (i = 0U; i < (uint32_t)PRODUCER_CONSUMER_MAX_INFLIGHT; i++) {
+        net->slots[i].seq = 0U;
+        net->slots[i].next = i + 1U < (uint32_t)PRODUCER_CONSUMER_MAX_INFLIGHT ? i + 1U : PRODUCER_CONSUMER_SLOT_NONE;
+        net->slots[i].transition = 0U;
+    }
+    net->cal_bits = 0U;
+    net->cal_free = 0U;
     net->now = 0U;
     net->seq = 0U;
     net->instant_starts = 0U;
@@ -488,6 +507,7 @@ static int32_t producer_consumer_run_to(producer_consumer_t *net, producer_consu
     bool wake)
 {
     int32_t total = 0;
+    uint32_t next = 0U;
     int rc = producer_consumer_usable(net);
     if (rc != PRODUCER_CONSUMER_OK) {
         return rc;
@@ -520,11 +540,10 @@ static int32_t producer_consumer_run_to(producer_consumer_t *net, producer_consu
             }
             net->fresh = 0U;
         }
-        if (net->n_inflight > 0U
-            && (wake ? !producer_consumer_before(now, net->inflight[0].finish)
-                     : producer_consumer_before(net->inflight[0].finish, now))) {
-            if (net->inflight[0].finish != net->now) {
-                net->now = net->inflight[0].finish;
+        if (producer_consumer_next_finish(net, &next)
+            && (wake ? !producer_consumer_before(now, next) : producer_consumer_before(next, now))) {
+            if (next != net->now) {
+                net->now = next;
                 net->instant_starts = 0U;
             }
         } else if (net->now != now) {
@@ -658,11 +677,7 @@ int producer_consumer_next_deadline(const producer_consumer_t *net, producer_con
     if (net == NULL || deadline == NULL || net->magic != PRODUCER_CONSUMER_MAGIC) {
         return PRODUCER_CONSUMER_E_ARG;
     }
-    if (net->n_inflight == 0U) {
-        return 0;
-    }
-    *deadline = net->inflight[0].finish;
-    return 1;
+    return producer_consumer_next_finish(net, deadline) ? 1 : 0;
 }
 
 producer_consumer_tick_t producer_consumer_now(const producer_consumer_t *net)

@@ -119,15 +119,29 @@ typedef struct producer_consumer_inflight {
     uint8_t transition;
 } producer_consumer_inflight_t;
 
+/* A firing in flight in the calendar (delays below CAL_BUCKETS): its finish is implied by
+ * its bucket; `next` links the bucket's FIFO, or the free list. */
+typedef struct producer_consumer_slot {
+    uint32_t seq;
+    uint32_t next;
+    uint8_t transition;
+} producer_consumer_slot_t;
+
+#define PRODUCER_CONSUMER_CAL_BUCKETS 32U  /* delays 1 .. 31 go to the calendar, longer to the heap */
+
 /* The state of one instance of the net.  Owned by the caller; treat as opaque. */
 typedef struct producer_consumer {
     producer_consumer_tokens_t m[5];       /* the marking */
     producer_consumer_tokens_t pending[5]; /* promised to capacity places by firings in flight */
-    producer_consumer_inflight_t inflight[PRODUCER_CONSUMER_MAX_INFLIGHT]; /* binary min-heap on (finish, seq) */
+    producer_consumer_slot_t slots[PRODUCER_CONSUMER_MAX_INFLIGHT]; /* the calendar's entries, short delays */
+    uint32_t cal_head[PRODUCER_CONSUMER_CAL_BUCKETS]; /* bucket finish % CAL_BUCKETS: FIFO in seq order */
+    uint32_t cal_tail[PRODUCER_CONSUMER_CAL_BUCKETS];
+    uint32_t cal_bits;    /* bit b set = bucket b not empty */
+    uint32_t cal_free;    /* free list of slots */
     uint32_t enabled[1];   /* by rank: bit r set = transition of rank r enabled */
     uint32_t summary[1];  /* bit w set = enabled[w] != 0 */
     uint8_t tied[2];     /* candidates of the top priority (policy RANDOM) */
-    uint32_t n_inflight;  /* uint32_t: MAX_INFLIGHT may be raised with -D */
+    uint32_t n_inflight;  /* heap + calendar; uint32_t: MAX_INFLIGHT may be raised with -D */
     producer_consumer_tick_t now;
     uint32_t seq;
     uint32_t instant_starts;
