@@ -27,8 +27,9 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from pnl.compiler.c_text import c_string
 from pnl.compiler.cgen import _environment
-from pnl.compiler.cview import CView, build_view, c_string
+from pnl.compiler.cview import CView, build_view
 from pnl.ir import HostRole, Net
 
 

@@ -73,9 +73,10 @@ def generate_c(
     prefix: str | None = None,
     bounds: Sequence[int | None] | None = None,
     max_inflight: int | None = None,
+    firing_code: str = "auto",
 ) -> dict[str, str]:
     """Generate the C files of ``net`` (see :func:`pnl.compiler.cview.build_view`)."""
-    return render(build_view(net, prefix, bounds, max_inflight))
+    return render(build_view(net, prefix, bounds, max_inflight, firing_code=firing_code))
 
 
 def write_c(files: dict[str, str], out_dir: str | os.PathLike[str]) -> list[Path]:

@@ -28,11 +28,17 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from pnl.compiler.c_fire import CFiring, firings
+from pnl.compiler.c_text import c_double, c_ident, c_string, comment_text
 from pnl.diagnostics import Diagnostics
 from pnl.ir import HostRole, Net, Timing, TimingKind
 from pnl.span import NO_SPAN, Span
 
 DEFAULT_TOKEN_BITS = 16
+FIRING_CODES = ("auto", "inline", "tables")
+# Up to this many transitions, ``auto`` gives each one straight-line code (bench/bench_c.py:
+# beyond it the code of a net no longer stays in the caches and the table walk wins).
+INLINE_MAX_TRANSITIONS = 64
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _C_KEYWORDS = frozenset(
     """auto break case char const continue default do double else enum extern float for goto
@@ -64,16 +70,6 @@ def uint_max(ctype: str) -> int:
     return {"uint8_t": 0xFF, "uint16_t": 0xFFFF, "uint32_t": 0xFFFFFFFF}.get(ctype, 2**64 - 1)
 
 
-def c_ident(name: str) -> str:
-    """A C identifier fragment for a qualified name: dots become ``__``.
-
-    >>> c_ident("arm1.motion.X-STEP")
-    'arm1__motion__X_STEP'
-    """
-    out = re.sub(r"[^A-Za-z0-9_]", "_", name.replace(".", "__"))
-    return out if out and not out[0].isdigit() else "_" + out
-
-
 def default_prefix(net_name: str) -> str:
     """The default C prefix: the net name in snake case.
 
@@ -83,40 +79,11 @@ def default_prefix(net_name: str) -> str:
     return re.sub(r"(?<=[a-z0-9])(?=[A-Z])", "_", c_ident(net_name)).lower()
 
 
-def comment_text(text: str) -> str:
-    """Text safe inside a C block comment."""
-    return text.replace("*/", "* /").replace("/*", "/ *").replace("\n", " ")
-
-
 def where(span: Span) -> str:
     """``model.pnl:12`` (the base name keeps generated files machine-independent)."""
     if span == NO_SPAN or span.line < 1:
         return "<builtin>"
     return f"{os.path.basename(span.file)}:{span.line}"
-
-
-def c_string(text: str) -> str:
-    """A C string literal of ``text`` (ASCII escapes only)."""
-    out = ['"']
-    for ch in text:
-        o = ord(ch)
-        if ch in '"\\':
-            out.append("\\" + ch)
-        elif 32 <= o < 127 and ch != "?":
-            out.append(ch)
-        else:
-            for byte in ch.encode("utf-8"):
-                out.append(f"\\{byte:03o}")
-    out.append('"')
-    return "".join(out)
-
-
-def c_double(x: float) -> str:
-    """A C double literal that reads back to exactly ``x``."""
-    text = repr(float(x))
-    if "e" not in text and "." not in text and "inf" not in text and "nan" not in text:
-        text += ".0"
-    return text
 
 
 @dataclass(frozen=True, slots=True)
@@ -263,6 +230,8 @@ class CView:
     any_action: bool
     any_read: bool
     any_inhibit: bool
+    straight: bool  # straight-line firing code for each transition (else the table walk)
+    firings: tuple[CFiring, ...]  # the straight-line code of each transition (when straight)
 
     @property
     def n_places(self) -> int:
@@ -369,6 +338,7 @@ def build_view(
     bounds: Sequence[int | None] | None = None,
     max_inflight: int | None = None,
     file_base: str | None = None,
+    firing_code: str = "auto",
 ) -> CView:
     """The C view of ``net``; ``prefix`` defaults to the net name in lower case.
 
@@ -376,6 +346,10 @@ def build_view(
     ``max_inflight`` is the size of the table of timed firings in progress
     (default: the number of timed transitions times 4, at least 1).
     ``file_base`` names the files (``<file_base>.h``), default the prefix.
+    ``firing_code`` is ``inline`` (straight-line code for each transition, arcs as
+    constants: fastest while the code stays in the caches), ``tables`` (one copy of
+    the firing code walking the arc tables: code size independent of the net) or
+    ``auto``: inline up to :data:`INLINE_MAX_TRANSITIONS` transitions.
     Raises :class:`~pnl.diagnostics.PnlError` when the net cannot be expressed.
     """
     diags = Diagnostics()
@@ -500,6 +474,13 @@ def build_view(
     inflight = max_inflight if max_inflight is not None else max(1, 4 * len(timed))
     nt = len(net.transitions)
     words = max(1, (nt + 31) // 32)
+    any_capacity = any(p.capacity is not None for p in net.places)
+    if firing_code not in FIRING_CODES:
+        diags.error(
+            net.origin, f"firing code {firing_code!r} is not one of {', '.join(FIRING_CODES)}"
+        )
+        diags.raise_if_errors()
+    straight = firing_code == "inline" or (firing_code == "auto" and nt <= INLINE_MAX_TRANSITIONS)
     csrs = {
         "pre": _csr([t.pre for t in net.transitions]),
         "post": _csr([t.post for t in net.transitions]),
@@ -509,7 +490,10 @@ def build_view(
     arc_tables = tuple(
         CArcTable(name, c.start, _padded(c.items), _padded(c.weights))
         for name, c in csrs.items()
-        if name in ("pre", "post") or c.items  # read / inhibit tables only when used
+        # the generic enabling check walks pre, read, inhibit and capacity post arcs
+        if name == "pre"
+        or (name == "post" and (any_capacity or not straight))
+        or (name in ("read", "inhibit") and c.items)
     )
     consumed: list[int] = []
     for t in net.transitions:
@@ -555,7 +539,7 @@ def build_view(
         max_inflight=inflight,
         bitmap_words=words,
         summary_words=max(1, (words + 31) // 32),
-        any_capacity=any(p.capacity is not None for p in net.places),
+        any_capacity=any_capacity,
         any_timed=bool(timed),
         any_exponential=any(t.timing.kind is TimingKind.EXPONENTIAL for t in timed),
         any_uniform=any(t.timing.kind is TimingKind.UNIFORM for t in timed),
@@ -569,4 +553,6 @@ def build_view(
         any_action=any(t.action is not None for t in net.transitions),
         any_read=any(t.read for t in net.transitions),
         any_inhibit=any(t.inhibit for t in net.transitions),
+        straight=straight,
+        firings=firings(net, token_type, token_max, rank) if straight else (),
     )

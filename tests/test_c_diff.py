@@ -18,6 +18,7 @@ from test_c_harness import ROOT, c_program, need, run_c, run_py
 
 import pnl
 from pnl.build import NetBuilder
+from pnl.compiler.cgen import generate_c
 from pnl.ir import HostCall, HostRole, Net, Timing, TimingKind
 
 MODELS = sorted((ROOT / "models").rglob("*.pnl"))
@@ -36,11 +37,12 @@ def _load(path: Path) -> Net:
         pytest.skip(f"{path.name} does not load: {err}")
 
 
+@pytest.mark.parametrize("code", ["inline", "tables"])
 @pytest.mark.parametrize("path", MODELS, ids=[str(p.relative_to(ROOT)) for p in MODELS])
-def test_models_match_interpreter(path: Path) -> None:
+def test_models_match_interpreter(path: Path, code: str) -> None:
     need("gcc")
     net = _load(path)
-    exe = c_program(net)
+    exe = c_program(net, firing_code=code)
     for seed in (0, 1, 7):
         for policy in ("order", "random"):
             assert_same(
@@ -49,7 +51,8 @@ def test_models_match_interpreter(path: Path) -> None:
             )
 
 
-def test_host_schedule_matches() -> None:
+@pytest.mark.parametrize("code", ["inline", "tables"])
+def test_host_schedule_matches(code: str) -> None:
     """Injects and takes at given times, guards and inject-in-action all agree."""
     b = NetBuilder("hosted")
     b.place("IN", host=HostRole.INPUT)
@@ -80,7 +83,7 @@ def test_host_schedule_matches() -> None:
         (12, "take", 1, 10),
         (20, "inject", 3, 1),
     ]
-    exe = c_program(net, schedule)
+    exe = c_program(net, schedule, firing_code=code)
     for seed in range(4):
         for policy in ("order", "random"):
             assert_same(
@@ -88,7 +91,8 @@ def test_host_schedule_matches() -> None:
             )
 
 
-def test_short_and_long_delays_interleave() -> None:
+@pytest.mark.parametrize("code", ["inline", "tables"])
+def test_short_and_long_delays_interleave(code: str) -> None:
     """Delays on both sides of the calendar's 32 buckets finish at the same instants.
 
     Short delays (1 .. 31) go to the calendar, longer ones to the heap: firings of both that
@@ -119,10 +123,42 @@ def test_short_and_long_delays_interleave() -> None:
         "U", pre={"GO": 1}, post={"GO": 1}, timing=Timing(TimingKind.UNIFORM, low=20, high=45)
     )
     net = b.build()
-    exe = c_program(net)
+    exe = c_program(net, firing_code=code)
     for seed in range(3):
         for policy in ("order", "random"):
             assert_same(run_py(net, seed, policy, 2000, 600), run_c(exe, seed, policy, 2000, 600))
+
+
+@pytest.mark.parametrize("code", ["inline", "tables"])
+def test_a_place_with_many_dependents_matches(code: str) -> None:
+    """A shared place with more dependents than the inline re-checks take (the table walk)."""
+    from pnl.compiler.c_fire import MAX_INLINE_DEPENDENTS
+
+    b = NetBuilder("shared")
+    b.place("SHARED", 2, capacity=3)
+    b.place("IN", host=HostRole.INPUT, capacity=5)
+    n = MAX_INLINE_DEPENDENTS + 4
+    for i in range(n):
+        b.place(f"W{i}", 1)
+    for i in range(n):
+        use = [
+            dict(pre={"SHARED": 1, f"W{i}": 1}, post={f"W{i}": 1, "SHARED": 1}),
+            dict(pre={f"W{i}": 1}, post={f"W{i}": 1, "SHARED": 1}),
+            dict(pre={f"W{i}": 1, "IN": 1}, post={f"W{i}": 1}, inhibit={"SHARED": 3}),
+            dict(pre={f"W{i}": 1}, post={f"W{i}": 1}, read={"SHARED": 2}),
+            dict(pre={f"W{i}": 1, "SHARED": 2}, post={f"W{i}": 1}),
+        ][i % 5]
+        b.transition(f"T{i}", timing=Timing(TimingKind.FIXED, delay=1 + i % 4), **use)  # type: ignore[arg-type]
+    net = b.build()
+    if code == "inline":  # SHARED's re-checks go through the table walk
+        assert "shared_touch(s, 0U);" in generate_c(net, firing_code=code)["shared.c"]
+    schedule = [(t, "inject", 1, 1) for t in range(0, 60, 3)]
+    exe = c_program(net, schedule, firing_code=code)
+    for seed in range(3):
+        for policy in ("order", "random"):
+            assert_same(
+                run_py(net, seed, policy, 80, 400, schedule), run_c(exe, seed, policy, 80, 400)
+            )
 
 
 def test_zeno_reported_alike() -> None:
@@ -200,12 +236,17 @@ def random_nets(draw: st.DrawFn) -> tuple[Net, list[tuple[int, str, int, int]]]:
     return b.build(), schedule
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(random_nets(), st.integers(0, 2**64 - 1), st.sampled_from(["order", "random"]))
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    random_nets(),
+    st.integers(0, 2**64 - 1),
+    st.sampled_from(["order", "random"]),
+    st.sampled_from(["inline", "tables"]),
+)
 def test_random_nets_match_interpreter(
-    case: tuple[Net, list[tuple[int, str, int, int]]], seed: int, policy: str
+    case: tuple[Net, list[tuple[int, str, int, int]]], seed: int, policy: str, code: str
 ) -> None:
     need("gcc")
     net, schedule = case
-    exe = c_program(net, schedule)
+    exe = c_program(net, schedule, firing_code=code)
     assert_same(run_py(net, seed, policy, 60, 150, schedule), run_c(exe, seed, policy, 60, 150))

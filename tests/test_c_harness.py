@@ -89,9 +89,10 @@ def c_program(
     flags: Sequence[str] = ("-O0",),
     max_inflight: int = 4096,
     cc: str = "gcc",
+    firing_code: str = "auto",
 ) -> Path:
     """The generated C of ``net`` with its trace-printing driver, compiled."""
-    files = generate_c(net, max_inflight=max_inflight)
+    files = generate_c(net, max_inflight=max_inflight, firing_code=firing_code)
     main_c = generate_driver(net, schedule=schedule, max_inflight=max_inflight)
     return build(files, main_c, cc=cc, flags=flags)
 

@@ -16,8 +16,9 @@ from test_c_harness import ROOT
 import pnl
 from pnl.build import NetBuilder
 from pnl.cli import main
+from pnl.compiler.c_text import c_string
 from pnl.compiler.cgen import generate_c
-from pnl.compiler.cview import build_view, c_string, uint_type
+from pnl.compiler.cview import build_view, uint_type
 from pnl.compiler.irjson import net_to_json
 from pnl.ir import HostCall, HostRole, Net, Timing, TimingKind
 from pnl.runtime.irjson_load import load_net_json, loads_net_json
@@ -143,10 +144,14 @@ def hooked_net() -> Net:
     return b.build()
 
 
-@pytest.mark.parametrize("model", [*GOLDEN_MODELS, "hooked"])
+@pytest.mark.parametrize("model", [*GOLDEN_MODELS, "hooked", "hooked_tables"])
 def test_golden_files(model: str) -> None:
-    net = hooked_net() if model == "hooked" else pnl.load(str(ROOT / "models" / f"{model}.pnl"))
-    files = {n: t for n, t in generate_c(net).items() if n != "pnl_prng.h"}
+    if model.startswith("hooked"):
+        net = hooked_net()
+    else:
+        net = pnl.load(str(ROOT / "models" / f"{model}.pnl"))
+    code = "tables" if model.endswith("_tables") else "auto"
+    files = {n: t for n, t in generate_c(net, firing_code=code).items() if n != "pnl_prng.h"}
     d = GOLDEN / model
     if os.environ.get("PNL_UPDATE_GOLDEN"):
         d.mkdir(parents=True, exist_ok=True)
@@ -242,6 +247,62 @@ def test_cli_compile_c(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
         in (tmp_path / "c" / "producer_consumer.h").read_text()
     )
     assert "wrote" in capsys.readouterr().out
+
+
+def _chain(n: int) -> Net:
+    b = NetBuilder("chain")
+    for i in range(n + 1):
+        b.place(f"P{i}", 1 if i == 0 else 0)
+    for i in range(n):
+        b.transition(f"T{i}", pre={f"P{i}": 1}, post={f"P{i + 1}": 1})
+    return b.build()
+
+
+def test_firing_code_is_inline_for_small_nets_and_tables_for_large() -> None:
+    from pnl.compiler.cview import INLINE_MAX_TRANSITIONS
+
+    small, large = _chain(INLINE_MAX_TRANSITIONS), _chain(INLINE_MAX_TRANSITIONS + 1)
+    assert build_view(small).straight and len(build_view(small).firings) == len(small.transitions)
+    assert not build_view(large).straight and build_view(large).firings == ()
+    assert build_view(large, firing_code="inline").straight
+    assert not build_view(small, firing_code="tables").straight
+    c_inline = generate_c(small)["chain.c"]
+    c_tables = generate_c(small, firing_code="tables")["chain.c"]
+    assert "static int chain_start_0(chain_t *s)" in c_inline and "chain_pre_start" in c_inline
+    assert "chain_start_0" not in c_tables and "chain_post_start" in c_tables
+    with pytest.raises(pnl.PnlError, match="firing code 'fast'"):
+        build_view(small, firing_code="fast")
+
+
+def test_inline_rechecks_go_one_way_where_they_can() -> None:
+    """After a consumption a pre-arc dependent is only disabled (one comparison); after a
+    production it is only enabled, by the full check; a pre and an inhibitor arc on one
+    place give the full check both ways."""
+    b = NetBuilder("dir")
+    b.place("A", 2)
+    b.place("B")
+    b.transition("T", pre={"A": 1}, post={"B": 1})
+    b.transition("U", pre={"B": 2, "A": 1})
+    b.transition("V", pre={"B": 1}, inhibit={"B": 3})
+    f = build_view(b.build()).firings
+    consume_a = {r.bit.transition: r for r in f[0].consume[0].rechecks}
+    assert consume_a[0].how == "disable" and consume_a[0].cond == "(uint32_t)s->m[0] < 1U"
+    assert consume_a[1].how == "disable"
+    produce_b = {r.bit.transition: r for r in f[0].produce_now[0].rechecks}
+    assert produce_b[1].how == "enable" and "s->m[1] >= 2U" in produce_b[1].cond
+    assert produce_b[2].how == "full"
+    assert "s->m[1] >= 1U" not in produce_b[2].cond  # known after B += 1
+
+
+def test_cli_compile_firing_code(tmp_path: Path) -> None:
+    model = str(ROOT / "models" / "producer_consumer.pnl")
+    for code in ("inline", "tables"):
+        assert main(["compile", model, "-o", str(tmp_path / code), "--firing-code", code]) == 0
+    inline = (tmp_path / "inline" / "producer_consumer.c").read_text()
+    tables = (tmp_path / "tables" / "producer_consumer.c").read_text()
+    assert "producer_consumer_start_1(" in inline and "producer_consumer_start_1(" not in tables
+    with pytest.raises(SystemExit):
+        main(["compile", model, "--firing-code", "fast"])
 
 
 def test_cli_compile_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

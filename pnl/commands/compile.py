@@ -52,6 +52,14 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         metavar="N",
         help="size of the table of timed firings in progress (default 4 per timed transition)",
     )
+    p.add_argument(
+        "--firing-code",
+        choices=("auto", "inline", "tables"),
+        default="auto",
+        help="inline: straight-line code for each transition (fastest for small nets); "
+        "tables: one copy walking the arc tables (code size independent of the net); "
+        "auto (default): inline up to 64 transitions",
+    )
     p.add_argument("--driver", action="store_true", help="also write <prefix>_driver.c")
     p.set_defaults(func=run)
 
@@ -89,7 +97,9 @@ def run(args: argparse.Namespace) -> int:
                     f"pnlc compile: warning: the bound analysis failed ({type(err).__name__}: "
                     f"{err}); token widths from declared capacities\n"
                 )
-        files = generate_c(net, args.prefix, bounds, args.max_inflight)
+        files = generate_c(
+            net, args.prefix, bounds, args.max_inflight, firing_code=args.firing_code
+        )
         if args.driver:
             base = next(n[:-2] for n in files if n.endswith(".c"))
             files[f"{base}_driver.c"] = generate_driver(net, args.prefix, (), args.max_inflight)

@@ -98,20 +98,14 @@ static const uint8_t hooked_by_rank[2] = {
 static const int32_t hooked_prio_by_rank[2] = {
     2, 0
 };
-static const uint8_t hooked_kind[2] = {
-    2, 3
-};
 static const uint32_t hooked_delay[2] = {
     2, 0
 };
-static const double hooked_mean[2] = {
-    1.5, 0.0
+static const uint8_t hooked_kind[2] = {
+    2, 3
 };
 static const uint32_t hooked_low[2] = {
     0, 1
-};
-static const uint32_t hooked_high[2] = {
-    0, 3
 };
 static const uint8_t hooked_has_guard[2] = {
     1, 0
@@ -199,20 +193,26 @@ static inline bool hooked_is_enabled(const hooked_t *s, uint32_t t)
     return true;
 }
 
+/* Set / clear the enabled bit `bit` of bitmap word w (the summary only when there are several). */
+static inline void hooked_on(hooked_t *s, uint32_t w, uint32_t bit)
+{
+    s->enabled[w] |= bit;
+}
+
+static inline void hooked_off(hooked_t *s, uint32_t w, uint32_t bit)
+{
+    s->enabled[w] &= ~bit;
+}
+
 /* Re-check transition t and update the enabled bitmap (by rank). */
 static inline void hooked_recheck(hooked_t *s, uint32_t t)
 {
     const uint32_t r = hooked_rank[t];
-    const uint32_t w = r >> 5;
     const uint32_t bit = (uint32_t)1U << (r & 31U);
     if (hooked_is_enabled(s, t)) {
-        s->enabled[w] |= bit;
-        s->summary[w >> 5] |= (uint32_t)1U << (w & 31U);
-    } else if ((s->enabled[w] & bit) != 0U) {
-        s->enabled[w] &= ~bit;
-        if (s->enabled[w] == 0U) {
-            s->summary[w >> 5] &= ~((uint32_t)1U << (w & 31U));
-        }
+        hooked_on(s, r >> 5, bit);
+    } else if ((s->enabled[r >> 5] & bit) != 0U) {
+        hooked_off(s, r >> 5, bit);
     }
 }
 
@@ -246,39 +246,18 @@ static bool hooked_guard(hooked_t *s, uint32_t t)
     return ok;
 }
 
-static void hooked_action(hooked_t *s, uint32_t t)
-{
-    const hooked_hooks_t *h = s->hooks;
-    s->calling = (uint8_t)t;
-    switch (t) {
-    case 0U: /* arm.GO */
-        h->say(h->user, "go");
-        break;
-    case 1U: /* FLUSH */
-        h->flush(h->user);
-        break;
-    default:
-        break;
-    }
-    s->calling = (uint8_t)HOOKED_NO_TRANSITION;
-}
-
 /* The chosen candidate, or NO_TRANSITION.  Policy ORDER: the first candidate by rank.
  * Policy RANDOM: among the candidates of the highest priority, one draw if several. */
 static uint32_t hooked_select(hooked_t *s)
 {
-    uint32_t sw;
     uint32_t n_tied = 0U;
     int32_t top = 0;
     bool done = false;
-    for (sw = 0U; sw < 1U && !done; sw++) {
-        uint32_t sbits = s->summary[sw];
-        while (sbits != 0U && !done) {
-            const uint32_t w = (sw << 5) + hooked_ctz(sbits);
-            uint32_t bits = s->enabled[w];
-            sbits &= sbits - 1U;
-            while (bits != 0U) {
-                const uint32_t r = (w << 5) + hooked_ctz(bits);
+    uint32_t bits = s->enabled[0];
+    while (bits != 0U) {
+        {
+            {
+                const uint32_t r = hooked_ctz(bits);
                 const uint32_t t = hooked_by_rank[r];
                 bits &= bits - 1U;
                 if (n_tied > 0U && hooked_prio_by_rank[r] != top) {
@@ -296,9 +275,11 @@ static uint32_t hooked_select(hooked_t *s)
                 }
                 s->tied[n_tied] = (uint8_t)t;
                 n_tied++;
+
             }
         }
     }
+    (void)done;
     if (n_tied == 0U) {
         return HOOKED_NO_TRANSITION;
     }
@@ -372,6 +353,15 @@ static inline hooked_inflight_t hooked_heap_pop(hooked_t *s)
     }
     h[i] = h[n];
     return top;
+}
+
+static inline void hooked_heap_push_new(hooked_t *s, uint32_t finish, uint32_t seq, uint32_t t)
+{
+    hooked_inflight_t e;
+    e.finish = finish;
+    e.seq = seq;
+    e.transition = (uint8_t)t;
+    hooked_heap_push(s, e);
 }
 
 /* ------------------------------------------------------------------ calendar queue */
@@ -462,91 +452,134 @@ static inline bool hooked_pop_due(hooked_t *s, uint32_t now, hooked_inflight_t *
 
 /* ------------------------------------------------------------------ firing */
 
-static inline int hooked_produce(hooked_t *s, uint32_t t)
+/* Each transition has its own start function (and an end function when it can be in flight),
+ * with its arcs as constants.  After each change of one place the transitions that depend on it
+ * are re-checked in the direction the change can move them (compiler/c_fire.py): `off` when it
+ * can only disable them (one comparison), the full check only for disabled ones when it can only
+ * enable them, and the full check when it can do either. */
+/* arm.GO (<builtin>): delay 2 + exp(1.5), priority 2: the end of a firing in flight */
+static int hooked_end_0(hooked_t *s)
 {
-    uint32_t i;
-    for (i = hooked_post_start[t]; i < hooked_post_start[t + 1U]; i++) {
-        const uint32_t p = hooked_post_place[i];
-        const uint32_t w = hooked_post_w[i];
-        if ((uint32_t)s->m[p] > HOOKED_TOKEN_MAX - w) {
-            return HOOKED_E_OVERFLOW;
-        }
-        s->m[p] = (uint16_t)(s->m[p] + w);
-        hooked_touch(s, p);
+    /* arm.BUSY += 1 */
+    if ((uint32_t)s->m[1] > 65534U) {
+        return HOOKED_E_OVERFLOW;
+    }
+    s->m[1] = (uint16_t)(s->m[1] + 1U);
+    if ((s->enabled[0] & 0x00000001U) == 0U && ((uint32_t)s->m[0] >= 1U && (uint32_t)s->m[3] < 1U && (uint32_t)s->m[2] + s->pending[2] <= 1U)) {
+        hooked_on(s, 0U, 0x00000001U); /* arm.GO */
+    }
+    /* OUT += 1 */
+    s->pending[2] = (uint16_t)(s->pending[2] - 1U);
+    if ((uint32_t)s->m[2] > 65534U) {
+        return HOOKED_E_OVERFLOW;
+    }
+    s->m[2] = (uint16_t)(s->m[2] + 1U);
+    if ((s->enabled[0] & 0x00000002U) == 0U && ((uint32_t)s->m[2] >= 2U)) {
+        hooked_on(s, 0U, 0x00000002U); /* FLUSH */
     }
     return HOOKED_OK;
 }
 
-static int hooked_draw(hooked_t *s, uint32_t t, uint32_t *d)
+/* arm.GO (<builtin>): delay 2 + exp(1.5), priority 2 */
+static int hooked_start_0(hooked_t *s)
 {
-    uint64_t v = 0U;
-    switch (hooked_kind[t]) {
-    case HOOKED_FIXED:
-        v = hooked_delay[t];
-        break;
-    case HOOKED_EXPONENTIAL:
-        v = (uint64_t)hooked_delay[t]
-            + pnl_prng_exponential_ticks(s->prng, hooked_mean[t], HOOKED_DURATION_LIMIT);
-        break;
-    case HOOKED_UNIFORM:
-        v = pnl_prng_uniform(s->prng, hooked_low[t], hooked_high[t]);
-        break;
-    default:
-        break;
+    const uint32_t seq = s->seq;
+    uint64_t d;
+    uint32_t finish;
+    s->seq++;
+    /* IN -= 1 */
+    s->m[0] = (uint16_t)(s->m[0] - 1U);
+    if ((uint32_t)s->m[0] < 1U) {
+        hooked_off(s, 0U, 0x00000001U); /* arm.GO */
     }
-    if (v >= HOOKED_DURATION_LIMIT) {
+    /* arm.BUSY -= 1 */
+    s->m[1] = (uint16_t)(s->m[1] - 1U);
+    if ((uint32_t)s->m[1] < 1U) {
+        hooked_off(s, 0U, 0x00000001U); /* arm.GO */
+    }
+    s->calling = (uint8_t)0U;
+    s->hooks->say(s->hooks->user, "go");
+    s->calling = (uint8_t)HOOKED_NO_TRANSITION;
+    d = (uint64_t)2U + pnl_prng_exponential_ticks(s->prng, 1.5, HOOKED_DURATION_LIMIT);
+    if (d >= HOOKED_DURATION_LIMIT) {
         return HOOKED_E_DURATION;
     }
-    *d = (uint32_t)v;
+    if ((uint32_t)s->n_inflight >= (uint32_t)HOOKED_MAX_INFLIGHT) {
+        return HOOKED_E_INFLIGHT_FULL;
+    }
+    /* OUT: 1 more promised */
+    s->pending[2] = (uint16_t)(s->pending[2] + 1U);
+    if ((uint32_t)s->m[2] + s->pending[2] > 1U) {
+        hooked_off(s, 0U, 0x00000001U); /* arm.GO */
+    }
+    finish = s->now + (uint32_t)d;
+    s->n_inflight++;
+    if (d < HOOKED_CAL_BUCKETS) {
+        hooked_cal_push(s, finish, seq, 0U);
+    } else {
+        hooked_heap_push_new(s, finish, seq, 0U);
+    }
+    hooked_emit(s, HOOKED_EV_START, seq, 0U, finish, 0U, 0U);
     return HOOKED_OK;
 }
+
+/* FLUSH (<builtin>): delay uniform(1, 3), priority 0: the end of a firing in flight */
+static int hooked_end_1(hooked_t *s)
+{
+    (void)s;
+    return HOOKED_OK;
+}
+
+/* FLUSH (<builtin>): delay uniform(1, 3), priority 0 */
+static int hooked_start_1(hooked_t *s)
+{
+    const uint32_t seq = s->seq;
+    uint64_t d;
+    uint32_t finish;
+    s->seq++;
+    /* OUT -= 2 */
+    s->m[2] = (uint16_t)(s->m[2] - 2U);
+    if ((s->enabled[0] & 0x00000001U) == 0U && ((uint32_t)s->m[0] >= 1U && (uint32_t)s->m[1] >= 1U && (uint32_t)s->m[3] < 1U && (uint32_t)s->m[2] + s->pending[2] <= 1U)) {
+        hooked_on(s, 0U, 0x00000001U); /* arm.GO */
+    }
+    if ((uint32_t)s->m[2] < 2U) {
+        hooked_off(s, 0U, 0x00000002U); /* FLUSH */
+    }
+    s->calling = (uint8_t)1U;
+    s->hooks->flush(s->hooks->user);
+    s->calling = (uint8_t)HOOKED_NO_TRANSITION;
+    d = pnl_prng_uniform(s->prng, 1U, 3U);
+    if (d >= HOOKED_DURATION_LIMIT) {
+        return HOOKED_E_DURATION;
+    }
+    if ((uint32_t)s->n_inflight >= (uint32_t)HOOKED_MAX_INFLIGHT) {
+        return HOOKED_E_INFLIGHT_FULL;
+    }
+    finish = s->now + (uint32_t)d;
+    s->n_inflight++;
+    hooked_cal_push(s, finish, seq, 1U);
+    hooked_emit(s, HOOKED_EV_START, seq, 1U, finish, 0U, 0U);
+    return HOOKED_OK;
+}
+
+/* Transition t's start and end functions (end: NULL for those never in flight). */
+static int (*const hooked_start_fn[2])(hooked_t *s) = {
+    hooked_start_0,
+    hooked_start_1,
+};
+static int (*const hooked_end_fn[2])(hooked_t *s) = {
+    hooked_end_0,
+    hooked_end_1,
+};
 
 static int hooked_start(hooked_t *s, uint32_t t)
 {
-    uint32_t i, d = 0U;
-    uint32_t seq = s->seq;
-    int rc;
-    s->seq++;
-    for (i = hooked_pre_start[t]; i < hooked_pre_start[t + 1U]; i++) {
-        const uint32_t p = hooked_pre_place[i];
-        s->m[p] = (uint16_t)(s->m[p] - hooked_pre_w[i]);
-        hooked_touch(s, p);
-    }
-    hooked_action(s, t);
-    rc = hooked_draw(s, t, &d);
-    if (rc != HOOKED_OK) {
-        return rc;
-    }
-    if (d == 0U) {
-        rc = hooked_produce(s, t);
-        if (rc == HOOKED_OK) {
-            hooked_emit(s, HOOKED_EV_FIRE, seq, t, s->now, 0U, 0U);
-        }
-        return rc;
-    } else {
-        hooked_inflight_t e;
-        if ((uint32_t)s->n_inflight >= (uint32_t)HOOKED_MAX_INFLIGHT) {
-            return HOOKED_E_INFLIGHT_FULL;
-        }
-        for (i = hooked_post_start[t]; i < hooked_post_start[t + 1U]; i++) {
-            const uint32_t p = hooked_post_place[i];
-            if (hooked_has_cap[p] != 0U) {
-                s->pending[p] = (uint16_t)(s->pending[p] + hooked_post_w[i]);
-                hooked_touch(s, p);
-            }
-        }
-        e.finish = s->now + d;
-        s->n_inflight++;
-        if (d < HOOKED_CAL_BUCKETS) {
-            hooked_cal_push(s, e.finish, seq, t);
-        } else {
-            e.seq = seq;
-            e.transition = (uint8_t)t;
-            hooked_heap_push(s, e);
-        }
-        hooked_emit(s, HOOKED_EV_START, seq, t, e.finish, 0U, 0U);
-    }
-    return HOOKED_OK;
+    return hooked_start_fn[t](s);
+}
+
+static int hooked_end(hooked_t *s, uint32_t t)
+{
+    return hooked_end_fn[t](s);
 }
 
 /* Completions at s->now, then the selection loop and the host rounds.
@@ -557,15 +590,7 @@ static int32_t hooked_instant(hooked_t *s, uint32_t limit)
     const uint32_t now = s->now;
     hooked_inflight_t e;
     while (hooked_pop_due(s, now, &e)) {
-        int rc;
-        uint32_t i;
-        for (i = hooked_post_start[e.transition]; i < hooked_post_start[e.transition + 1U]; i++) {
-            const uint32_t p = hooked_post_place[i];
-            if (hooked_has_cap[p] != 0U) {
-                s->pending[p] = (uint16_t)(s->pending[p] - hooked_post_w[i]);
-            }
-        }
-        rc = hooked_produce(s, e.transition);
+        const int rc = hooked_end(s, e.transition);
         if (rc != HOOKED_OK) {
             return rc;
         }

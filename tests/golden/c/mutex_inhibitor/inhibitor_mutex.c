@@ -48,15 +48,6 @@ static const uint8_t inhibitor_mutex_pre_place[6] = {
 static const uint8_t inhibitor_mutex_pre_w[6] = {
     1, 1, 1, 1, 1, 1
 };
-static const uint8_t inhibitor_mutex_post_start[7] = {
-    0, 1, 2, 3, 4, 5, 6
-};
-static const uint8_t inhibitor_mutex_post_place[6] = {
-    1, 2, 0, 4, 5, 3
-};
-static const uint8_t inhibitor_mutex_post_w[6] = {
-    1, 1, 1, 1, 1, 1
-};
 static const uint8_t inhibitor_mutex_inhibit_start[7] = {
     0, 0, 1, 1, 1, 3, 3
 };
@@ -84,9 +75,6 @@ static const uint8_t inhibitor_mutex_by_rank[6] = {
 };
 static const int32_t inhibitor_mutex_prio_by_rank[6] = {
     2, 1, 0, 0, 0, 0
-};
-static const uint8_t inhibitor_mutex_kind[6] = {
-    0, 0, 1, 0, 0, 1
 };
 static const uint32_t inhibitor_mutex_delay[6] = {
     0, 0, 3, 0, 0, 3
@@ -166,20 +154,26 @@ static inline bool inhibitor_mutex_is_enabled(const inhibitor_mutex_t *s, uint32
     return true;
 }
 
+/* Set / clear the enabled bit `bit` of bitmap word w (the summary only when there are several). */
+static inline void inhibitor_mutex_on(inhibitor_mutex_t *s, uint32_t w, uint32_t bit)
+{
+    s->enabled[w] |= bit;
+}
+
+static inline void inhibitor_mutex_off(inhibitor_mutex_t *s, uint32_t w, uint32_t bit)
+{
+    s->enabled[w] &= ~bit;
+}
+
 /* Re-check transition t and update the enabled bitmap (by rank). */
 static inline void inhibitor_mutex_recheck(inhibitor_mutex_t *s, uint32_t t)
 {
     const uint32_t r = inhibitor_mutex_rank[t];
-    const uint32_t w = r >> 5;
     const uint32_t bit = (uint32_t)1U << (r & 31U);
     if (inhibitor_mutex_is_enabled(s, t)) {
-        s->enabled[w] |= bit;
-        s->summary[w >> 5] |= (uint32_t)1U << (w & 31U);
-    } else if ((s->enabled[w] & bit) != 0U) {
-        s->enabled[w] &= ~bit;
-        if (s->enabled[w] == 0U) {
-            s->summary[w >> 5] &= ~((uint32_t)1U << (w & 31U));
-        }
+        inhibitor_mutex_on(s, r >> 5, bit);
+    } else if ((s->enabled[r >> 5] & bit) != 0U) {
+        inhibitor_mutex_off(s, r >> 5, bit);
     }
 }
 
@@ -193,23 +187,18 @@ static inline void inhibitor_mutex_touch(inhibitor_mutex_t *s, uint32_t p)
 }
 
 
-
 /* The chosen candidate, or NO_TRANSITION.  Policy ORDER: the first candidate by rank.
  * Policy RANDOM: among the candidates of the highest priority, one draw if several. */
 static uint32_t inhibitor_mutex_select(inhibitor_mutex_t *s)
 {
-    uint32_t sw;
     uint32_t n_tied = 0U;
     int32_t top = 0;
     bool done = false;
-    for (sw = 0U; sw < 1U && !done; sw++) {
-        uint32_t sbits = s->summary[sw];
-        while (sbits != 0U && !done) {
-            const uint32_t w = (sw << 5) + inhibitor_mutex_ctz(sbits);
-            uint32_t bits = s->enabled[w];
-            sbits &= sbits - 1U;
-            while (bits != 0U) {
-                const uint32_t r = (w << 5) + inhibitor_mutex_ctz(bits);
+    uint32_t bits = s->enabled[0];
+    while (bits != 0U) {
+        {
+            {
+                const uint32_t r = inhibitor_mutex_ctz(bits);
                 const uint32_t t = inhibitor_mutex_by_rank[r];
                 bits &= bits - 1U;
                 if (n_tied > 0U && inhibitor_mutex_prio_by_rank[r] != top) {
@@ -224,9 +213,11 @@ static uint32_t inhibitor_mutex_select(inhibitor_mutex_t *s)
                 }
                 s->tied[n_tied] = (uint8_t)t;
                 n_tied++;
+
             }
         }
     }
+    (void)done;
     if (n_tied == 0U) {
         return INHIBITOR_MUTEX_NO_TRANSITION;
     }
@@ -312,71 +303,207 @@ static inline bool inhibitor_mutex_pop_due(inhibitor_mutex_t *s, uint32_t now, i
 
 /* ------------------------------------------------------------------ firing */
 
-static inline int inhibitor_mutex_produce(inhibitor_mutex_t *s, uint32_t t)
+/* Each transition has its own start function (and an end function when it can be in flight),
+ * with its arcs as constants.  After each change of one place the transitions that depend on it
+ * are re-checked in the direction the change can move them (compiler/c_fire.py): `off` when it
+ * can only disable them (one comparison), the full check only for disabled ones when it can only
+ * enable them, and the full check when it can do either. */
+/* REQUEST_A (mutex_inhibitor.pnl:9): immediate, priority 0 */
+static int inhibitor_mutex_start_0(inhibitor_mutex_t *s)
 {
-    uint32_t i;
-    for (i = inhibitor_mutex_post_start[t]; i < inhibitor_mutex_post_start[t + 1U]; i++) {
-        const uint32_t p = inhibitor_mutex_post_place[i];
-        const uint32_t w = inhibitor_mutex_post_w[i];
-        if ((uint32_t)s->m[p] > INHIBITOR_MUTEX_TOKEN_MAX - w) {
-            return INHIBITOR_MUTEX_E_OVERFLOW;
-        }
-        s->m[p] = (uint16_t)(s->m[p] + w);
-        inhibitor_mutex_touch(s, p);
+    const uint32_t seq = s->seq;
+    s->seq++;
+    /* idle_a -= 1 */
+    s->m[0] = (uint16_t)(s->m[0] - 1U);
+    if ((uint32_t)s->m[0] < 1U) {
+        inhibitor_mutex_off(s, 0U, 0x00000004U); /* REQUEST_A */
+    }
+    /* want_a += 1 */
+    if ((uint32_t)s->m[1] > 65534U) {
+        return INHIBITOR_MUTEX_E_OVERFLOW;
+    }
+    s->m[1] = (uint16_t)(s->m[1] + 1U);
+    if ((s->enabled[0] & 0x00000001U) == 0U && ((uint32_t)s->m[5] < 1U)) {
+        inhibitor_mutex_on(s, 0U, 0x00000001U); /* ENTER_A */
+    }
+    inhibitor_mutex_off(s, 0U, 0x00000002U); /* ENTER_B */
+    inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_FIRE, seq, 0U, s->now, 0U, 0U);
+    return INHIBITOR_MUTEX_OK;
+}
+
+/* ENTER_A (mutex_inhibitor.pnl:10): immediate, priority 2 */
+static int inhibitor_mutex_start_1(inhibitor_mutex_t *s)
+{
+    const uint32_t seq = s->seq;
+    s->seq++;
+    /* want_a -= 1 */
+    s->m[1] = (uint16_t)(s->m[1] - 1U);
+    if ((uint32_t)s->m[1] < 1U) {
+        inhibitor_mutex_off(s, 0U, 0x00000001U); /* ENTER_A */
+    }
+    if ((s->enabled[0] & 0x00000002U) == 0U && ((uint32_t)s->m[4] >= 1U && (uint32_t)s->m[1] < 1U && (uint32_t)s->m[2] < 1U)) {
+        inhibitor_mutex_on(s, 0U, 0x00000002U); /* ENTER_B */
+    }
+    /* critical_a += 1 */
+    if ((uint32_t)s->m[2] > 65534U) {
+        return INHIBITOR_MUTEX_E_OVERFLOW;
+    }
+    s->m[2] = (uint16_t)(s->m[2] + 1U);
+    if ((s->enabled[0] & 0x00000008U) == 0U && (true)) {
+        inhibitor_mutex_on(s, 0U, 0x00000008U); /* LEAVE_A */
+    }
+    inhibitor_mutex_off(s, 0U, 0x00000002U); /* ENTER_B */
+    inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_FIRE, seq, 1U, s->now, 0U, 0U);
+    return INHIBITOR_MUTEX_OK;
+}
+
+/* LEAVE_A (mutex_inhibitor.pnl:11): delay 3, priority 0: the end of a firing in flight */
+static int inhibitor_mutex_end_2(inhibitor_mutex_t *s)
+{
+    /* idle_a += 1 */
+    if ((uint32_t)s->m[0] > 65534U) {
+        return INHIBITOR_MUTEX_E_OVERFLOW;
+    }
+    s->m[0] = (uint16_t)(s->m[0] + 1U);
+    if ((s->enabled[0] & 0x00000004U) == 0U && (true)) {
+        inhibitor_mutex_on(s, 0U, 0x00000004U); /* REQUEST_A */
     }
     return INHIBITOR_MUTEX_OK;
 }
 
-static int inhibitor_mutex_draw(inhibitor_mutex_t *s, uint32_t t, uint32_t *d)
+/* LEAVE_A (mutex_inhibitor.pnl:11): delay 3, priority 0 */
+static int inhibitor_mutex_start_2(inhibitor_mutex_t *s)
 {
-    uint64_t v = 0U;
-    (void)s;
-    switch (inhibitor_mutex_kind[t]) {
-    case INHIBITOR_MUTEX_FIXED:
-        v = inhibitor_mutex_delay[t];
-        break;
-    default:
-        break;
+    const uint32_t seq = s->seq;
+    uint32_t finish;
+    s->seq++;
+    /* critical_a -= 1 */
+    s->m[2] = (uint16_t)(s->m[2] - 1U);
+    if ((uint32_t)s->m[2] < 1U) {
+        inhibitor_mutex_off(s, 0U, 0x00000008U); /* LEAVE_A */
     }
-    if (v >= INHIBITOR_MUTEX_DURATION_LIMIT) {
-        return INHIBITOR_MUTEX_E_DURATION;
+    if ((s->enabled[0] & 0x00000002U) == 0U && ((uint32_t)s->m[4] >= 1U && (uint32_t)s->m[1] < 1U && (uint32_t)s->m[2] < 1U)) {
+        inhibitor_mutex_on(s, 0U, 0x00000002U); /* ENTER_B */
     }
-    *d = (uint32_t)v;
+    if ((uint32_t)s->n_inflight >= (uint32_t)INHIBITOR_MUTEX_MAX_INFLIGHT) {
+        return INHIBITOR_MUTEX_E_INFLIGHT_FULL;
+    }
+    finish = s->now + 3U;
+    s->n_inflight++;
+    inhibitor_mutex_cal_push(s, finish, seq, 2U);
+    inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_START, seq, 2U, finish, 0U, 0U);
     return INHIBITOR_MUTEX_OK;
 }
+
+/* REQUEST_B (mutex_inhibitor.pnl:13): immediate, priority 0 */
+static int inhibitor_mutex_start_3(inhibitor_mutex_t *s)
+{
+    const uint32_t seq = s->seq;
+    s->seq++;
+    /* idle_b -= 1 */
+    s->m[3] = (uint16_t)(s->m[3] - 1U);
+    if ((uint32_t)s->m[3] < 1U) {
+        inhibitor_mutex_off(s, 0U, 0x00000010U); /* REQUEST_B */
+    }
+    /* want_b += 1 */
+    if ((uint32_t)s->m[4] > 65534U) {
+        return INHIBITOR_MUTEX_E_OVERFLOW;
+    }
+    s->m[4] = (uint16_t)(s->m[4] + 1U);
+    if ((s->enabled[0] & 0x00000002U) == 0U && ((uint32_t)s->m[1] < 1U && (uint32_t)s->m[2] < 1U)) {
+        inhibitor_mutex_on(s, 0U, 0x00000002U); /* ENTER_B */
+    }
+    inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_FIRE, seq, 3U, s->now, 0U, 0U);
+    return INHIBITOR_MUTEX_OK;
+}
+
+/* ENTER_B (mutex_inhibitor.pnl:14): immediate, priority 1 */
+static int inhibitor_mutex_start_4(inhibitor_mutex_t *s)
+{
+    const uint32_t seq = s->seq;
+    s->seq++;
+    /* want_b -= 1 */
+    s->m[4] = (uint16_t)(s->m[4] - 1U);
+    if ((uint32_t)s->m[4] < 1U) {
+        inhibitor_mutex_off(s, 0U, 0x00000002U); /* ENTER_B */
+    }
+    /* critical_b += 1 */
+    if ((uint32_t)s->m[5] > 65534U) {
+        return INHIBITOR_MUTEX_E_OVERFLOW;
+    }
+    s->m[5] = (uint16_t)(s->m[5] + 1U);
+    inhibitor_mutex_off(s, 0U, 0x00000001U); /* ENTER_A */
+    if ((s->enabled[0] & 0x00000020U) == 0U && (true)) {
+        inhibitor_mutex_on(s, 0U, 0x00000020U); /* LEAVE_B */
+    }
+    inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_FIRE, seq, 4U, s->now, 0U, 0U);
+    return INHIBITOR_MUTEX_OK;
+}
+
+/* LEAVE_B (mutex_inhibitor.pnl:15): delay 3, priority 0: the end of a firing in flight */
+static int inhibitor_mutex_end_5(inhibitor_mutex_t *s)
+{
+    /* idle_b += 1 */
+    if ((uint32_t)s->m[3] > 65534U) {
+        return INHIBITOR_MUTEX_E_OVERFLOW;
+    }
+    s->m[3] = (uint16_t)(s->m[3] + 1U);
+    if ((s->enabled[0] & 0x00000010U) == 0U && (true)) {
+        inhibitor_mutex_on(s, 0U, 0x00000010U); /* REQUEST_B */
+    }
+    return INHIBITOR_MUTEX_OK;
+}
+
+/* LEAVE_B (mutex_inhibitor.pnl:15): delay 3, priority 0 */
+static int inhibitor_mutex_start_5(inhibitor_mutex_t *s)
+{
+    const uint32_t seq = s->seq;
+    uint32_t finish;
+    s->seq++;
+    /* critical_b -= 1 */
+    s->m[5] = (uint16_t)(s->m[5] - 1U);
+    if ((s->enabled[0] & 0x00000001U) == 0U && ((uint32_t)s->m[1] >= 1U && (uint32_t)s->m[5] < 1U)) {
+        inhibitor_mutex_on(s, 0U, 0x00000001U); /* ENTER_A */
+    }
+    if ((uint32_t)s->m[5] < 1U) {
+        inhibitor_mutex_off(s, 0U, 0x00000020U); /* LEAVE_B */
+    }
+    if ((uint32_t)s->n_inflight >= (uint32_t)INHIBITOR_MUTEX_MAX_INFLIGHT) {
+        return INHIBITOR_MUTEX_E_INFLIGHT_FULL;
+    }
+    finish = s->now + 3U;
+    s->n_inflight++;
+    inhibitor_mutex_cal_push(s, finish, seq, 5U);
+    inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_START, seq, 5U, finish, 0U, 0U);
+    return INHIBITOR_MUTEX_OK;
+}
+
+/* Transition t's start and end functions (end: NULL for those never in flight). */
+static int (*const inhibitor_mutex_start_fn[6])(inhibitor_mutex_t *s) = {
+    inhibitor_mutex_start_0,
+    inhibitor_mutex_start_1,
+    inhibitor_mutex_start_2,
+    inhibitor_mutex_start_3,
+    inhibitor_mutex_start_4,
+    inhibitor_mutex_start_5,
+};
+static int (*const inhibitor_mutex_end_fn[6])(inhibitor_mutex_t *s) = {
+    NULL,
+    NULL,
+    inhibitor_mutex_end_2,
+    NULL,
+    NULL,
+    inhibitor_mutex_end_5,
+};
 
 static int inhibitor_mutex_start(inhibitor_mutex_t *s, uint32_t t)
 {
-    uint32_t i, d = 0U;
-    uint32_t seq = s->seq;
-    int rc;
-    s->seq++;
-    for (i = inhibitor_mutex_pre_start[t]; i < inhibitor_mutex_pre_start[t + 1U]; i++) {
-        const uint32_t p = inhibitor_mutex_pre_place[i];
-        s->m[p] = (uint16_t)(s->m[p] - inhibitor_mutex_pre_w[i]);
-        inhibitor_mutex_touch(s, p);
-    }
-    rc = inhibitor_mutex_draw(s, t, &d);
-    if (rc != INHIBITOR_MUTEX_OK) {
-        return rc;
-    }
-    if (d == 0U) {
-        rc = inhibitor_mutex_produce(s, t);
-        if (rc == INHIBITOR_MUTEX_OK) {
-            inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_FIRE, seq, t, s->now, 0U, 0U);
-        }
-        return rc;
-    } else {
-        inhibitor_mutex_inflight_t e;
-        if ((uint32_t)s->n_inflight >= (uint32_t)INHIBITOR_MUTEX_MAX_INFLIGHT) {
-            return INHIBITOR_MUTEX_E_INFLIGHT_FULL;
-        }
-        e.finish = s->now + d;
-        s->n_inflight++;
-        inhibitor_mutex_cal_push(s, e.finish, seq, t); /* every delay is below CAL_BUCKETS */
-        inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_START, seq, t, e.finish, 0U, 0U);
-    }
-    return INHIBITOR_MUTEX_OK;
+    return inhibitor_mutex_start_fn[t](s);
+}
+
+static int inhibitor_mutex_end(inhibitor_mutex_t *s, uint32_t t)
+{
+    return inhibitor_mutex_end_fn[t](s);
 }
 
 /* Completions at s->now, then the selection loop and the host rounds.
@@ -387,8 +514,7 @@ static int32_t inhibitor_mutex_instant(inhibitor_mutex_t *s, uint32_t limit)
     const uint32_t now = s->now;
     inhibitor_mutex_inflight_t e;
     while (inhibitor_mutex_pop_due(s, now, &e)) {
-        int rc;
-        rc = inhibitor_mutex_produce(s, e.transition);
+        const int rc = inhibitor_mutex_end(s, e.transition);
         if (rc != INHIBITOR_MUTEX_OK) {
             return rc;
         }

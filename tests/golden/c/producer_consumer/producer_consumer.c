@@ -80,9 +80,6 @@ static const uint8_t producer_consumer_by_rank[2] = {
 static const int32_t producer_consumer_prio_by_rank[2] = {
     0, 0
 };
-static const uint8_t producer_consumer_kind[2] = {
-    1, 1
-};
 static const uint32_t producer_consumer_delay[2] = {
     2, 3
 };
@@ -160,20 +157,26 @@ static inline bool producer_consumer_is_enabled(const producer_consumer_t *s, ui
     return true;
 }
 
+/* Set / clear the enabled bit `bit` of bitmap word w (the summary only when there are several). */
+static inline void producer_consumer_on(producer_consumer_t *s, uint32_t w, uint32_t bit)
+{
+    s->enabled[w] |= bit;
+}
+
+static inline void producer_consumer_off(producer_consumer_t *s, uint32_t w, uint32_t bit)
+{
+    s->enabled[w] &= ~bit;
+}
+
 /* Re-check transition t and update the enabled bitmap (by rank). */
 static inline void producer_consumer_recheck(producer_consumer_t *s, uint32_t t)
 {
     const uint32_t r = producer_consumer_rank[t];
-    const uint32_t w = r >> 5;
     const uint32_t bit = (uint32_t)1U << (r & 31U);
     if (producer_consumer_is_enabled(s, t)) {
-        s->enabled[w] |= bit;
-        s->summary[w >> 5] |= (uint32_t)1U << (w & 31U);
-    } else if ((s->enabled[w] & bit) != 0U) {
-        s->enabled[w] &= ~bit;
-        if (s->enabled[w] == 0U) {
-            s->summary[w >> 5] &= ~((uint32_t)1U << (w & 31U));
-        }
+        producer_consumer_on(s, r >> 5, bit);
+    } else if ((s->enabled[r >> 5] & bit) != 0U) {
+        producer_consumer_off(s, r >> 5, bit);
     }
 }
 
@@ -187,23 +190,18 @@ static inline void producer_consumer_touch(producer_consumer_t *s, uint32_t p)
 }
 
 
-
 /* The chosen candidate, or NO_TRANSITION.  Policy ORDER: the first candidate by rank.
  * Policy RANDOM: among the candidates of the highest priority, one draw if several. */
 static uint32_t producer_consumer_select(producer_consumer_t *s)
 {
-    uint32_t sw;
     uint32_t n_tied = 0U;
     int32_t top = 0;
     bool done = false;
-    for (sw = 0U; sw < 1U && !done; sw++) {
-        uint32_t sbits = s->summary[sw];
-        while (sbits != 0U && !done) {
-            const uint32_t w = (sw << 5) + producer_consumer_ctz(sbits);
-            uint32_t bits = s->enabled[w];
-            sbits &= sbits - 1U;
-            while (bits != 0U) {
-                const uint32_t r = (w << 5) + producer_consumer_ctz(bits);
+    uint32_t bits = s->enabled[0];
+    while (bits != 0U) {
+        {
+            {
+                const uint32_t r = producer_consumer_ctz(bits);
                 const uint32_t t = producer_consumer_by_rank[r];
                 bits &= bits - 1U;
                 if (n_tied > 0U && producer_consumer_prio_by_rank[r] != top) {
@@ -218,9 +216,11 @@ static uint32_t producer_consumer_select(producer_consumer_t *s)
                 }
                 s->tied[n_tied] = (uint8_t)t;
                 n_tied++;
+
             }
         }
     }
+    (void)done;
     if (n_tied == 0U) {
         return PRODUCER_CONSUMER_NO_TRANSITION;
     }
@@ -306,78 +306,134 @@ static inline bool producer_consumer_pop_due(producer_consumer_t *s, uint32_t no
 
 /* ------------------------------------------------------------------ firing */
 
-static inline int producer_consumer_produce(producer_consumer_t *s, uint32_t t)
+/* Each transition has its own start function (and an end function when it can be in flight),
+ * with its arcs as constants.  After each change of one place the transitions that depend on it
+ * are re-checked in the direction the change can move them (compiler/c_fire.py): `off` when it
+ * can only disable them (one comparison), the full check only for disabled ones when it can only
+ * enable them, and the full check when it can do either. */
+/* PRODUCE (producer_consumer.pnl:10): delay 2, priority 0: the end of a firing in flight */
+static int producer_consumer_end_0(producer_consumer_t *s)
 {
-    uint32_t i;
-    for (i = producer_consumer_post_start[t]; i < producer_consumer_post_start[t + 1U]; i++) {
-        const uint32_t p = producer_consumer_post_place[i];
-        const uint32_t w = producer_consumer_post_w[i];
-        if ((uint32_t)s->m[p] > PRODUCER_CONSUMER_TOKEN_MAX - w) {
-            return PRODUCER_CONSUMER_E_OVERFLOW;
-        }
-        s->m[p] = (uint16_t)(s->m[p] + w);
-        producer_consumer_touch(s, p);
+    /* producer_ready += 1 */
+    if ((uint32_t)s->m[0] > 65534U) {
+        return PRODUCER_CONSUMER_E_OVERFLOW;
+    }
+    s->m[0] = (uint16_t)(s->m[0] + 1U);
+    if ((s->enabled[0] & 0x00000001U) == 0U && ((uint32_t)s->m[3] >= 2U && (uint32_t)s->m[2] + s->pending[2] <= 4U)) {
+        producer_consumer_on(s, 0U, 0x00000001U); /* PRODUCE */
+    }
+    /* buffer += 2 */
+    s->pending[2] = (uint16_t)(s->pending[2] - 2U);
+    if ((uint32_t)s->m[2] > 65533U) {
+        return PRODUCER_CONSUMER_E_OVERFLOW;
+    }
+    s->m[2] = (uint16_t)(s->m[2] + 2U);
+    if ((s->enabled[0] & 0x00000002U) == 0U && ((uint32_t)s->m[1] >= 1U && (uint32_t)s->m[2] >= 3U)) {
+        producer_consumer_on(s, 0U, 0x00000002U); /* CONSUME */
     }
     return PRODUCER_CONSUMER_OK;
 }
 
-static int producer_consumer_draw(producer_consumer_t *s, uint32_t t, uint32_t *d)
+/* PRODUCE (producer_consumer.pnl:10): delay 2, priority 0 */
+static int producer_consumer_start_0(producer_consumer_t *s)
 {
-    uint64_t v = 0U;
-    (void)s;
-    switch (producer_consumer_kind[t]) {
-    case PRODUCER_CONSUMER_FIXED:
-        v = producer_consumer_delay[t];
-        break;
-    default:
-        break;
+    const uint32_t seq = s->seq;
+    uint32_t finish;
+    s->seq++;
+    /* producer_ready -= 1 */
+    s->m[0] = (uint16_t)(s->m[0] - 1U);
+    if ((uint32_t)s->m[0] < 1U) {
+        producer_consumer_off(s, 0U, 0x00000001U); /* PRODUCE */
     }
-    if (v >= PRODUCER_CONSUMER_DURATION_LIMIT) {
-        return PRODUCER_CONSUMER_E_DURATION;
+    /* free -= 2 */
+    s->m[3] = (uint16_t)(s->m[3] - 2U);
+    if ((uint32_t)s->m[3] < 2U) {
+        producer_consumer_off(s, 0U, 0x00000001U); /* PRODUCE */
     }
-    *d = (uint32_t)v;
+    if ((uint32_t)s->n_inflight >= (uint32_t)PRODUCER_CONSUMER_MAX_INFLIGHT) {
+        return PRODUCER_CONSUMER_E_INFLIGHT_FULL;
+    }
+    /* buffer: 2 more promised */
+    s->pending[2] = (uint16_t)(s->pending[2] + 2U);
+    if ((uint32_t)s->m[2] + s->pending[2] > 4U) {
+        producer_consumer_off(s, 0U, 0x00000001U); /* PRODUCE */
+    }
+    finish = s->now + 2U;
+    s->n_inflight++;
+    producer_consumer_cal_push(s, finish, seq, 0U);
+    producer_consumer_emit(s, PRODUCER_CONSUMER_EV_START, seq, 0U, finish, 0U, 0U);
     return PRODUCER_CONSUMER_OK;
 }
+
+/* CONSUME (producer_consumer.pnl:11): delay 3, priority 0: the end of a firing in flight */
+static int producer_consumer_end_1(producer_consumer_t *s)
+{
+    /* consumer_ready += 1 */
+    if ((uint32_t)s->m[1] > 65534U) {
+        return PRODUCER_CONSUMER_E_OVERFLOW;
+    }
+    s->m[1] = (uint16_t)(s->m[1] + 1U);
+    if ((s->enabled[0] & 0x00000002U) == 0U && ((uint32_t)s->m[2] >= 3U)) {
+        producer_consumer_on(s, 0U, 0x00000002U); /* CONSUME */
+    }
+    /* free += 3 */
+    if ((uint32_t)s->m[3] > 65532U) {
+        return PRODUCER_CONSUMER_E_OVERFLOW;
+    }
+    s->m[3] = (uint16_t)(s->m[3] + 3U);
+    if ((s->enabled[0] & 0x00000001U) == 0U && ((uint32_t)s->m[0] >= 1U && (uint32_t)s->m[2] + s->pending[2] <= 4U)) {
+        producer_consumer_on(s, 0U, 0x00000001U); /* PRODUCE */
+    }
+    return PRODUCER_CONSUMER_OK;
+}
+
+/* CONSUME (producer_consumer.pnl:11): delay 3, priority 0 */
+static int producer_consumer_start_1(producer_consumer_t *s)
+{
+    const uint32_t seq = s->seq;
+    uint32_t finish;
+    s->seq++;
+    /* consumer_ready -= 1 */
+    s->m[1] = (uint16_t)(s->m[1] - 1U);
+    if ((uint32_t)s->m[1] < 1U) {
+        producer_consumer_off(s, 0U, 0x00000002U); /* CONSUME */
+    }
+    /* buffer -= 3 */
+    s->m[2] = (uint16_t)(s->m[2] - 3U);
+    if ((s->enabled[0] & 0x00000001U) == 0U && ((uint32_t)s->m[0] >= 1U && (uint32_t)s->m[3] >= 2U && (uint32_t)s->m[2] + s->pending[2] <= 4U)) {
+        producer_consumer_on(s, 0U, 0x00000001U); /* PRODUCE */
+    }
+    if ((uint32_t)s->m[2] < 3U) {
+        producer_consumer_off(s, 0U, 0x00000002U); /* CONSUME */
+    }
+    if ((uint32_t)s->n_inflight >= (uint32_t)PRODUCER_CONSUMER_MAX_INFLIGHT) {
+        return PRODUCER_CONSUMER_E_INFLIGHT_FULL;
+    }
+    finish = s->now + 3U;
+    s->n_inflight++;
+    producer_consumer_cal_push(s, finish, seq, 1U);
+    producer_consumer_emit(s, PRODUCER_CONSUMER_EV_START, seq, 1U, finish, 0U, 0U);
+    return PRODUCER_CONSUMER_OK;
+}
+
+/* Transition t's start and end functions (end: NULL for those never in flight). */
+static int (*const producer_consumer_start_fn[2])(producer_consumer_t *s) = {
+    producer_consumer_start_0,
+    producer_consumer_start_1,
+};
+static int (*const producer_consumer_end_fn[2])(producer_consumer_t *s) = {
+    producer_consumer_end_0,
+    producer_consumer_end_1,
+};
 
 static int producer_consumer_start(producer_consumer_t *s, uint32_t t)
 {
-    uint32_t i, d = 0U;
-    uint32_t seq = s->seq;
-    int rc;
-    s->seq++;
-    for (i = producer_consumer_pre_start[t]; i < producer_consumer_pre_start[t + 1U]; i++) {
-        const uint32_t p = producer_consumer_pre_place[i];
-        s->m[p] = (uint16_t)(s->m[p] - producer_consumer_pre_w[i]);
-        producer_consumer_touch(s, p);
-    }
-    rc = producer_consumer_draw(s, t, &d);
-    if (rc != PRODUCER_CONSUMER_OK) {
-        return rc;
-    }
-    if (d == 0U) {
-        rc = producer_consumer_produce(s, t);
-        if (rc == PRODUCER_CONSUMER_OK) {
-            producer_consumer_emit(s, PRODUCER_CONSUMER_EV_FIRE, seq, t, s->now, 0U, 0U);
-        }
-        return rc;
-    } else {
-        producer_consumer_inflight_t e;
-        if ((uint32_t)s->n_inflight >= (uint32_t)PRODUCER_CONSUMER_MAX_INFLIGHT) {
-            return PRODUCER_CONSUMER_E_INFLIGHT_FULL;
-        }
-        for (i = producer_consumer_post_start[t]; i < producer_consumer_post_start[t + 1U]; i++) {
-            const uint32_t p = producer_consumer_post_place[i];
-            if (producer_consumer_has_cap[p] != 0U) {
-                s->pending[p] = (uint16_t)(s->pending[p] + producer_consumer_post_w[i]);
-                producer_consumer_touch(s, p);
-            }
-        }
-        e.finish = s->now + d;
-        s->n_inflight++;
-        producer_consumer_cal_push(s, e.finish, seq, t); /* every delay is below CAL_BUCKETS */
-        producer_consumer_emit(s, PRODUCER_CONSUMER_EV_START, seq, t, e.finish, 0U, 0U);
-    }
-    return PRODUCER_CONSUMER_OK;
+    return producer_consumer_start_fn[t](s);
+}
+
+static int producer_consumer_end(producer_consumer_t *s, uint32_t t)
+{
+    return producer_consumer_end_fn[t](s);
 }
 
 /* Completions at s->now, then the selection loop and the host rounds.
@@ -388,15 +444,7 @@ static int32_t producer_consumer_instant(producer_consumer_t *s, uint32_t limit)
     const uint32_t now = s->now;
     producer_consumer_inflight_t e;
     while (producer_consumer_pop_due(s, now, &e)) {
-        int rc;
-        uint32_t i;
-        for (i = producer_consumer_post_start[e.transition]; i < producer_consumer_post_start[e.transition + 1U]; i++) {
-            const uint32_t p = producer_consumer_post_place[i];
-            if (producer_consumer_has_cap[p] != 0U) {
-                s->pending[p] = (uint16_t)(s->pending[p] - producer_consumer_post_w[i]);
-            }
-        }
-        rc = producer_consumer_produce(s, e.transition);
+        const int rc = producer_consumer_end(s, e.transition);
         if (rc != PRODUCER_CONSUMER_OK) {
             return rc;
         }
