@@ -4,8 +4,9 @@
    exercised by part 3), C compiled with ``-O2``, the interpreter without a trace.
 2. Step cost against net size: rings of 10 .. 10000 places with the same number of
    tokens, so every instant has the same work; the C cost per firing should stay flat.
-   Each ring also with the other firing code (``--firing-code inline|tables``; ``auto``
-   inlines up to 64 transitions), to show where the straight-line code stops paying.
+   Each ring also with every firing code (``--firing-code inline|shaped|tables``; ``auto``
+   inlines up to 64 transitions, then shares one function a shape), to show where each
+   one pays.
 3. The Fig. 8 sweep (3 lists x (Robot 1, Robot 2, Robot 3 with SD 0..7)): the C host
    ``runtime/c/robot_host.c`` against ``pnl.runtime.robot.run_robot``.
 
@@ -88,33 +89,41 @@ def compile_c(files: dict[str, str], main_c: str, out: Path, extra: list[str]) -
 
 
 def rates(  # type: ignore[no-untyped-def]
-    net, label: str, c_firings: int, py_firings: int, tmp: Path, policy: str, code: str = "auto"
+    net,
+    label: str,
+    c_firings: int,
+    py_firings: int,
+    tmp: Path,
+    policy: str,
+    codes: tuple[str, ...] = ("auto",),
 ) -> None:
-    """Firings per second of the generated C (firing code ``code``) and of the interpreter."""
+    """Firings per second of the interpreter and of the generated C (each firing code of
+    ``codes``, run right after the interpreter), one line each."""
     from pnl.compiler.cgen import generate_c
     from pnl.compiler.cview import build_view
     from pnl.runtime.simulator import Simulator
 
-    d = tmp / f"n{len(list(tmp.iterdir()))}"
-    files = generate_c(net, prefix="bench", max_inflight=4096, firing_code=code)
-    exe = compile_c(files, BENCH_MAIN, d, [])
-    chosen = "inline" if build_view(net, firing_code=code).straight else "tables"
-    label = f"{label} [{code if code != 'auto' else 'auto: ' + chosen}]"
-    out = subprocess.run(
-        [str(exe), str(c_firings), policy], capture_output=True, text=True, check=True
-    )
-    fired, secs = out.stdout.split()
-    c_rate = int(fired) / max(float(secs), 1e-9)
     sim = Simulator(net, policy=policy, seed=1)
     t0 = time.perf_counter()
     res = sim.run(max_firings=py_firings)
     py_secs = time.perf_counter() - t0
     py_rate = res.firings / max(py_secs, 1e-9)
-    print(
-        f"{label:<46} | C {c_rate / 1e6:6.2f} M firings/s ({1e9 / c_rate:6.1f} ns) "
-        f"| interpreter {py_rate / 1e3:7.1f} k/s ({1e6 / py_rate:5.2f} us) "
-        f"| C/interpreter {c_rate / py_rate:5.0f}x"
-    )
+    for code in codes:
+        d = tmp / f"n{len(list(tmp.iterdir()))}"
+        files = generate_c(net, prefix="bench", max_inflight=4096, firing_code=code)
+        exe = compile_c(files, BENCH_MAIN, d, [])
+        mode = build_view(net, firing_code=code).firing_mode
+        out = subprocess.run(
+            [str(exe), str(c_firings), policy], capture_output=True, text=True, check=True
+        )
+        fired, secs = out.stdout.split()
+        c_rate = int(fired) / max(float(secs), 1e-9)
+        name = f"{label} [{mode if code != 'auto' else 'auto: ' + mode}]"
+        print(
+            f"{name:<46} | C {c_rate / 1e6:6.2f} M firings/s ({1e9 / c_rate:6.1f} ns) "
+            f"| interpreter {py_rate / 1e3:7.1f} k/s ({1e6 / py_rate:5.2f} us) "
+            f"| C/interpreter {c_rate / py_rate:5.0f}x"
+        )
 
 
 def bench_fig8(tmp: Path, python_too: bool) -> None:
@@ -166,11 +175,11 @@ def main() -> int:
         print("-- firings per second and step cost against net size (same work per instant)")
         for n in sizes:
             rates(ring(n, 10), f"ring {n} places, 10 tokens", c_n, py_n, tmp, "order")
-        print("-- the other firing code on the same rings (inline: straight-line per transition)")
+        print("-- every firing code on the same rings (--firing-code inline | shaped | tables)")
         for n in sizes:
-            other = "tables" if n <= 64 else "inline"
             if n <= 1000:
-                rates(ring(n, 10), f"ring {n} places, 10 tokens", c_n, py_n, tmp, "order", other)
+                codes = ("inline", "shaped", "tables")
+                rates(ring(n, 10), f"ring {n} places, 10 tokens", c_n, py_n, tmp, "order", codes)
         print("-- models of models/ (no host), policy random")
         import pnl
 

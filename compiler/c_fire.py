@@ -21,18 +21,25 @@ through the generic table walk (``touch``) instead, which keeps the generated
 code linear in the size of the net.
 
 :func:`firings` returns one :class:`CFiring` a transition: the C expressions
-and constants the template ``net.c.j2`` prints; the template does no arithmetic.
+and constants the template ``fire_inline.c.j2`` prints (it does no arithmetic),
+with the numbers written in.  ``shaped=True`` writes the transition's own numbers
+(place and transition indices, bitmap words and masks, fixed delays, capacity
+room) as ``P[i]``, read from a constant parameter block, and returns the block:
+transitions whose code is then the same text share one function (a *shape*;
+the ring of ``bench/bench_c.py`` has one), so a large regular net gets fast code
+that still fits in the instruction cache.  Weights stay constants (structure).
 
 >>> from pnl.build import NetBuilder
 >>> b = NetBuilder("r"); _ = b.place("A", 1); _ = b.place("B")
 >>> _ = b.transition("T", pre={"A": 1}, post={"B": 1}); _ = b.transition("U", pre={"B": 2})
->>> f = firings(b.build(), "uint8_t", 255, {0: 0, 1: 1})
->>> f[0].enabled_expr, f[1].enabled_expr
-('(uint32_t)s->m[0] >= 1U', '(uint32_t)s->m[1] >= 2U')
+>>> f = [x for x, _ in firings(b.build(), "uint8_t", 255, {0: 0, 1: 1})]
 >>> [(r.how, r.bit.transition, r.cond) for r in f[0].consume[0].rechecks]
-[('disable', 0, '(uint32_t)s->m[0] < 1U')]
+[('disable', 0, '(uint32_t)s->m[0U] < 1U')]
 >>> [(r.how, r.bit.transition) for r in f[0].produce_now[0].rechecks]
 [('enable', 1)]
+>>> g, params = firings(b.build(), "uint8_t", 255, {0: 0, 1: 1}, shaped=True)[0]
+>>> g.consume[0].rechecks[0].cond, params  # index, A, T's word and mask, B, U's
+('(uint32_t)s->m[P[1]] < 1U', (0, 0, 0, 1, 1, 0, 2))
 """
 
 from __future__ import annotations
@@ -40,7 +47,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from pnl.compiler.c_text import comment_text
+from pnl.compiler.c_text import c_double, comment_text, where
 from pnl.ir import Arcs, Net, TimingKind, Transition
 
 MAX_INLINE_DEPENDENTS = 16
@@ -49,12 +56,12 @@ CAL_BUCKETS = 32  # must match the calendar of net.c.j2
 
 @dataclass(frozen=True, slots=True)
 class CBit:
-    """Where transition ``transition``'s enabled bit sits (by rank)."""
+    """Where transition ``transition``'s enabled bit sits (by rank), as C text."""
 
-    transition: int
-    name: str  # for the comment
-    word: int
-    mask: str  # C literal
+    transition: int  # -1 in the shaped form (not part of the shape)
+    name: str  # for the comment ("" in the shaped form)
+    word: str
+    mask: str
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,9 +69,8 @@ class CRecheck:
     """A re-check after one place changed.
 
     ``how`` is ``off`` (the bit is cleared), ``disable`` (cleared when ``cond``
-    holds), ``enable``
-    (if the bit is clear, ``cond`` -- the full enabling -- is evaluated and the
-    bit set when it holds) or ``full`` (the bit becomes ``cond``).
+    holds), ``enable`` (if the bit is clear, ``cond`` -- the full enabling -- is
+    evaluated and the bit set when it holds) or ``full`` (the bit becomes ``cond``).
     """
 
     how: str
@@ -76,7 +82,7 @@ class CRecheck:
 class CChange:
     """One place changed by ``weight`` tokens, then its re-checks."""
 
-    place: int
+    place: str  # C text of the place index
     comment: str
     weight: int
     capacity: bool  # the place has a capacity (pending[] is kept for it)
@@ -87,19 +93,50 @@ class CChange:
 
 @dataclass(frozen=True, slots=True)
 class CFiring:
-    """The straight-line code of one transition."""
+    """The code of one transition (hashable: equal firings are one shape)."""
 
-    index: int
-    enabled_expr: str
+    index: str  # C text of the transition index
+    comment: str
     consume: tuple[CChange, ...]
     promise: tuple[CChange, ...]  # pending[] += w at a timed start (capacity places)
     produce_now: tuple[CChange, ...]  # produced at once (immediate, or a zero draw)
     produce_end: tuple[CChange, ...]  # produced at the end of a timed firing
     delay: str  # "immediate" | "fixed" | "exponential" | "uniform"
-    fixed_delay: int
+    fixed_delay: str  # C text
+    exp_delay: int  # exponential: delay + floor(Exp(mean))
+    mean: str  # C double literal
+    low: int  # uniform low .. high
+    high: int
+    action: str | None  # hook field
+    action_args: str  # ", a, b" after h->user
     may_now: bool  # the start can produce at once
     may_fly: bool  # the start can put the firing in flight
     short: bool  # every delay drawn is below CAL_BUCKETS (the calendar, never the heap)
+
+
+class _Values:
+    """The numbers of one transition's code: constants, or parameters ``P[i]`` (shaped).
+
+    A parameter is keyed by what it stands for (the place p, the bit of u, ...), so
+    the same thing is one parameter and equal numbers of different things are not.
+    """
+
+    def __init__(self, shaped: bool) -> None:
+        self.shaped = shaped
+        self.params: list[int] = []
+        self.keys: dict[tuple[str, object], int] = {}
+
+    def __call__(self, role: str, entity: object, value: int, text: str) -> str:
+        if not self.shaped:
+            return text
+        key = (role, entity)
+        if key not in self.keys:
+            self.keys[key] = len(self.params)
+            self.params.append(value)
+        return f"P[{self.keys[key]}]"
+
+    def comment(self, text: str) -> str:
+        return "" if self.shaped else comment_text(text)
 
 
 # How one change moves a place's quantities: (marking, marking + pending).
@@ -112,17 +149,34 @@ _PRODUCE_END = (+1, 0)  # pending[p] -= w and m[p] += w
 class _Conditions:
     """The C conditions of one net: each arc as an enabling conjunct and its negation."""
 
-    def __init__(self, net: Net, token_type: str, token_max: int) -> None:
+    def __init__(self, net: Net, token_type: str, token_max: int, rank: Mapping[int, int]) -> None:
         self.net = net
         self.token_max = token_max
+        self.rank = rank
         self.wide = token_type in ("uint32_t", "uint64_t")
 
-    def m(self, p: int) -> str:
-        return f"(uint32_t)s->m[{p}]"
+    def place(self, vals: _Values, p: int) -> str:
+        return vals("place", p, p, f"{p}U")
 
-    def total(self, p: int) -> str:
+    def m(self, vals: _Values, p: int) -> str:
+        return f"(uint32_t)s->m[{self.place(vals, p)}]"
+
+    def total(self, vals: _Values, p: int) -> str:
         cast = "(uint64_t)" if self.wide else "(uint32_t)"
-        return f"{cast}s->m[{p}] + s->pending[{p}]"
+        q = self.place(vals, p)
+        return f"{cast}s->m[{q}] + s->pending[{q}]"
+
+    def room(self, vals: _Values, u: int, p: int, k: int, op: str) -> str:
+        """``total(p) op k`` for u's capacity arc into p (``== 0``/``!= 0`` for a constant 0)."""
+        if k == 0 and not vals.shaped:
+            return f"{self.total(vals, p)} {'==' if op == '<=' else '!='} 0U"
+        return f"{self.total(vals, p)} {op} {vals('room', (u, p), k, f'{k}U')}"
+
+    def bit(self, vals: _Values, u: Transition) -> CBit:
+        r = self.rank[u.index]
+        word = vals("word", u.index, r >> 5, f"{r >> 5}U")
+        mask = vals("mask", u.index, 1 << (r & 31), f"0x{1 << (r & 31):08X}U")
+        return CBit(-1 if vals.shaped else u.index, vals.comment(u.name), word, mask)
 
     def needs(self, t: Transition) -> dict[int, int]:
         """Place -> tokens ``t`` needs there (pre and read arcs together)."""
@@ -158,48 +212,46 @@ class _Conditions:
             k < 0 for k in self.cap_room(t).values()
         )
 
-    def enabled_expr(self, t: Transition, has: tuple[int, int] = (-1, 0)) -> str:
+    def enabled_expr(self, vals: _Values, t: Transition, has: tuple[int, int] = (-1, 0)) -> str:
         """The C enabling of ``t``; ``has = (p, k)``: ``m[p] >= k`` is known (not tested)."""
         if self.never(t) or self.inhibits(t).get(has[0], has[1] + 1) <= has[1]:
             return "false"
         terms = [
-            f"{self.m(p)} >= {w}U"
+            f"{self.m(vals, p)} >= {w}U"
             for p, w in sorted(self.needs(t).items())
             if not (p == has[0] and w <= has[1])
         ]
-        terms += [f"{self.m(p)} < {w}U" for p, w in sorted(self.inhibits(t).items())]
-        terms += [
-            f"{self.total(p)} == 0U" if k == 0 else f"{self.total(p)} <= {k}U"
-            for p, k in sorted(self.cap_room(t).items())
-        ]
+        terms += [f"{self.m(vals, p)} < {w}U" for p, w in sorted(self.inhibits(t).items())]
+        terms += [self.room(vals, t.index, p, k, "<=") for p, k in sorted(self.cap_room(t).items())]
         return " && ".join(terms) if terms else "true"
 
 
 def _effects(
-    c: _Conditions, u: Transition, p: int, w: int, move: tuple[int, int]
+    c: _Conditions, vals: _Values, u: Transition, p: int, w: int, move: tuple[int, int]
 ) -> list[tuple[str, str]]:
-    """How a change ``move`` of place ``p`` by ``w`` can move ``u``: (direction, disabling
-    condition; ``true`` when it is sure)."""
+    """How a change ``move`` of place ``p`` by ``w`` can move ``u``: (direction, the
+    condition that disables it; ``true`` when that is sure)."""
     dm, dtotal = move
     out: list[tuple[str, str]] = []
     need = c.needs(u).get(p)
     if need is not None and dm != 0:
-        out.append(("disable", f"{c.m(p)} < {need}U") if dm < 0 else ("enable", ""))
+        out.append(("disable", f"{c.m(vals, p)} < {need}U") if dm < 0 else ("enable", ""))
     inh = c.inhibits(u).get(p)
     if inh is not None and dm != 0:
-        sure = "true" if w >= inh else f"{c.m(p)} >= {inh}U"  # m[p] >= w is known after +w
+        # m[p] >= w is known after +w
+        sure = "true" if w >= inh else f"{c.m(vals, p)} >= {inh}U"
         out.append(("disable", sure) if dm > 0 else ("enable", ""))
     room = c.cap_room(u).get(p)
     if room is not None and dtotal != 0:
-        over = f"{c.total(p)} != 0U" if room == 0 else f"{c.total(p)} > {room}U"
+        over = c.room(vals, u.index, p, room, ">")
         out.append(("disable", over) if dtotal > 0 else ("enable", ""))
     return out
 
 
 def _rechecks(
     c: _Conditions,
+    vals: _Values,
     deps: list[list[int]],
-    bits: list[CBit],
     p: int,
     w: int,
     move: tuple[int, int],
@@ -212,49 +264,103 @@ def _rechecks(
     out = []
     for ui in deps[p]:
         u = c.net.transitions[ui]
-        eff = _effects(c, u, p, w, move)
+        eff = _effects(c, vals, u, p, w, move)
         if not eff:
             continue
         ways = {d for d, _ in eff}
         conds = [cond for _, cond in eff]
-        full = c.enabled_expr(u, has)
+        full = c.enabled_expr(vals, u, has)
+        bit = c.bit(vals, u)
         if ways == {"disable"}:
             if "true" in conds:
-                out.append(CRecheck("off", bits[ui], ""))
+                out.append(CRecheck("off", bit, ""))
             else:
-                out.append(CRecheck("disable", bits[ui], " || ".join(conds)))
+                out.append(CRecheck("disable", bit, " || ".join(conds)))
         elif full == "false":
-            out.append(CRecheck("off", bits[ui], ""))
+            out.append(CRecheck("off", bit, ""))
         elif ways == {"enable"}:
-            out.append(CRecheck("enable", bits[ui], full))
+            out.append(CRecheck("enable", bit, full))
         else:
-            out.append(CRecheck("full", bits[ui], full))
+            out.append(CRecheck("full", bit, full))
     return False, tuple(out)
 
 
 def _changes(
-    c: _Conditions, deps: list[list[int]], bits: list[CBit], arcs: Arcs, move: tuple[int, int]
+    c: _Conditions, vals: _Values, deps: list[list[int]], arcs: Arcs, move: tuple[int, int]
 ) -> tuple[CChange, ...]:
     """The changes of ``arcs`` (place, weight), each with its re-checks."""
     res = []
     for p, w in arcs:
         place = c.net.places[p]
-        touch, checks = _rechecks(c, deps, bits, p, w, move)
+        touch, checks = _rechecks(c, vals, deps, p, w, move)
         limit = c.token_max - w if w <= c.token_max else None
         cap = place.capacity is not None
-        res.append(CChange(p, comment_text(place.name), w, cap, limit, touch, checks))
+        text = c.place(vals, p)
+        res.append(CChange(text, vals.comment(place.name), w, cap, limit, touch, checks))
     return tuple(res)
 
 
+def firing(
+    c: _Conditions,
+    deps: list[list[int]],
+    t: Transition,
+    action: tuple[str | None, str],
+    shaped: bool,
+) -> tuple[CFiring, tuple[int, ...]]:
+    """The code of transition ``t`` and its parameter block (empty unless ``shaped``)."""
+    vals = _Values(shaped)
+    net = c.net
+    tm = t.timing
+    kind = tm.kind
+    if kind is TimingKind.IMMEDIATE or (kind is TimingKind.FIXED and tm.delay == 0):
+        delay, may_now, may_fly, short = "immediate", True, False, True
+    elif kind is TimingKind.FIXED:
+        delay, may_now, may_fly, short = "fixed", False, True, tm.delay < CAL_BUCKETS
+    elif kind is TimingKind.EXPONENTIAL:
+        delay, may_now, may_fly, short = "exponential", tm.delay == 0, True, False
+    else:
+        delay, may_now, may_fly = "uniform", tm.low == 0, tm.high > 0
+        short = tm.high < CAL_BUCKETS
+    index = vals("index", t.index, t.index, f"{t.index}U")
+    capacity_post = tuple((p, w) for p, w in t.post if net.places[p].capacity is not None)
+    fixed = tm.delay if kind is TimingKind.FIXED else 0
+    f = CFiring(
+        index=index,
+        comment=vals.comment(f"{t.name} ({where(t.origin)}): {t.timing}, priority {t.priority}"),
+        consume=_changes(c, vals, deps, t.pre, _CONSUME),
+        promise=_changes(c, vals, deps, capacity_post, _PROMISE) if may_fly else (),
+        produce_now=_changes(c, vals, deps, t.post, _PRODUCE_NOW) if may_now else (),
+        produce_end=_changes(c, vals, deps, t.post, _PRODUCE_END) if may_fly else (),
+        delay=delay,
+        fixed_delay=vals("delay", t.index, fixed, f"{fixed}U") if delay == "fixed" else "0U",
+        exp_delay=tm.delay if kind is TimingKind.EXPONENTIAL else 0,
+        mean=c_double(tm.mean),
+        low=tm.low,
+        high=tm.high,
+        action=action[0],
+        action_args=action[1],
+        may_now=may_now,
+        may_fly=may_fly,
+        short=short,
+    )
+    return f, tuple(vals.params)
+
+
 def firings(
-    net: Net, token_type: str, token_max: int, rank: Mapping[int, int]
-) -> tuple[CFiring, ...]:
-    """The straight-line code of every transition of ``net``.
+    net: Net,
+    token_type: str,
+    token_max: int,
+    rank: Mapping[int, int],
+    shaped: bool = False,
+    actions: Mapping[int, tuple[str | None, str]] | None = None,
+) -> tuple[tuple[CFiring, tuple[int, ...]], ...]:
+    """The code of every transition of ``net`` with its parameter block.
 
     ``token_type``/``token_max`` are the marking's C type and its largest value,
-    ``rank[t]`` the position of transition ``t`` in the enabled bitmap.
+    ``rank[t]`` the position of transition ``t`` in the enabled bitmap,
+    ``actions[t]`` its host action (hook field, ``", args"``) if any.
     """
-    c = _Conditions(net, token_type, token_max)
+    c = _Conditions(net, token_type, token_max, rank)
     # dependents: only transitions that can ever be enabled, each place's in index order
     deps: list[list[int]] = [[] for _ in net.places]
     for t in net.transitions:
@@ -263,38 +369,5 @@ def firings(
         touched = set(c.needs(t)) | set(c.inhibits(t)) | set(c.cap_room(t))
         for q in sorted(touched):
             deps[q].append(t.index)
-    bits = [
-        CBit(t.index, comment_text(t.name), r >> 5, f"0x{1 << (r & 31):08X}U")
-        for t in net.transitions
-        for r in (rank[t.index],)
-    ]
-    out = []
-    for t in net.transitions:
-        tm = t.timing
-        kind = tm.kind
-        if kind is TimingKind.IMMEDIATE or (kind is TimingKind.FIXED and tm.delay == 0):
-            delay, may_now, may_fly, short = "immediate", True, False, True
-        elif kind is TimingKind.FIXED:
-            delay, may_now, may_fly, short = "fixed", False, True, tm.delay < CAL_BUCKETS
-        elif kind is TimingKind.EXPONENTIAL:
-            delay, may_now, may_fly, short = "exponential", tm.delay == 0, True, False
-        else:
-            delay, may_now, may_fly = "uniform", tm.low == 0, tm.high > 0
-            short = tm.high < CAL_BUCKETS
-        capacity_post = tuple((p, w) for p, w in t.post if net.places[p].capacity is not None)
-        out.append(
-            CFiring(
-                index=t.index,
-                enabled_expr=c.enabled_expr(t),
-                consume=_changes(c, deps, bits, t.pre, _CONSUME),
-                promise=_changes(c, deps, bits, capacity_post, _PROMISE) if may_fly else (),
-                produce_now=_changes(c, deps, bits, t.post, _PRODUCE_NOW) if may_now else (),
-                produce_end=_changes(c, deps, bits, t.post, _PRODUCE_END) if may_fly else (),
-                delay=delay,
-                fixed_delay=tm.delay if kind is TimingKind.FIXED else 0,
-                may_now=may_now,
-                may_fly=may_fly,
-                short=short,
-            )
-        )
-    return tuple(out)
+    acts = actions or {}
+    return tuple(firing(c, deps, t, acts.get(t.index, (None, "")), shaped) for t in net.transitions)

@@ -6,7 +6,10 @@
 
 from __future__ import annotations
 
+import os
 import re
+
+from pnl.span import NO_SPAN, Span
 
 
 def c_ident(name: str) -> str:
@@ -46,3 +49,10 @@ def c_double(x: float) -> str:
     if "e" not in text and "." not in text and "inf" not in text and "nan" not in text:
         text += ".0"
     return text
+
+
+def where(span: Span) -> str:
+    """``model.pnl:12`` (the base name keeps generated files machine-independent)."""
+    if span == NO_SPAN or span.line < 1:
+        return "<builtin>"
+    return f"{os.path.basename(span.file)}:{span.line}"

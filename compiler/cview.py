@@ -23,22 +23,23 @@ generated code reports ``E_OVERFLOW`` instead of wrapping.
 from __future__ import annotations
 
 import math
-import os
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 from pnl.compiler.c_fire import CFiring, firings
-from pnl.compiler.c_text import c_double, c_ident, c_string, comment_text
+from pnl.compiler.c_text import c_double, c_ident, c_string, comment_text, where
 from pnl.diagnostics import Diagnostics
 from pnl.ir import HostRole, Net, Timing, TimingKind
-from pnl.span import NO_SPAN, Span
+from pnl.span import Span
 
 DEFAULT_TOKEN_BITS = 16
-FIRING_CODES = ("auto", "inline", "tables")
-# Up to this many transitions, ``auto`` gives each one straight-line code (bench/bench_c.py:
-# beyond it the code of a net no longer stays in the caches and the table walk wins).
+FIRING_CODES = ("auto", "inline", "shaped", "tables")
+# ``auto``: up to this many transitions, each gets straight-line code of its own
+# (bench/bench_c.py: beyond it the code no longer stays in the caches) ...
 INLINE_MAX_TRANSITIONS = 64
+# ... above, one function a shape while there are at most this many, else the table walk.
+SHAPED_MAX_FUNCTIONS = 64
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _C_KEYWORDS = frozenset(
     """auto break case char const continue default do double else enum extern float for goto
@@ -77,13 +78,6 @@ def default_prefix(net_name: str) -> str:
     ('producer_consumer', 'robot1')
     """
     return re.sub(r"(?<=[a-z0-9])(?=[A-Z])", "_", c_ident(net_name)).lower()
-
-
-def where(span: Span) -> str:
-    """``model.pnl:12`` (the base name keeps generated files machine-independent)."""
-    if span == NO_SPAN or span.line < 1:
-        return "<builtin>"
-    return f"{os.path.basename(span.file)}:{span.line}"
 
 
 @dataclass(frozen=True, slots=True)
@@ -230,8 +224,26 @@ class CView:
     any_action: bool
     any_read: bool
     any_inhibit: bool
-    straight: bool  # straight-line firing code for each transition (else the table walk)
-    firings: tuple[CFiring, ...]  # the straight-line code of each transition (when straight)
+    firing_mode: str  # "inline" | "shaped" | "tables" (see build_view)
+    fire_functions: tuple[CFireFunction, ...]  # inline / shaped: the firing functions
+    fire_of: tuple[str, ...]  # transition -> its function's name suffix
+    fire_may_fly: tuple[bool, ...]  # transition -> it has an end function
+    param_start: tuple[int, ...]  # shaped: transition t's parameters start here in params
+    params: tuple[int, ...]
+    param_ix_type: str
+
+    @property
+    def straight(self) -> bool:
+        """Straight-line firing code (inline or shaped), not the table walk."""
+        return self.firing_mode != "tables"
+
+    @property
+    def shaped(self) -> bool:
+        return self.firing_mode == "shaped"
+
+    @property
+    def param_len(self) -> int:
+        return len(self.params)
 
     @property
     def n_places(self) -> int:
@@ -332,6 +344,67 @@ def _widths(net: Net, bounds: Sequence[int | None] | None) -> tuple[int, str]:
     return top, source
 
 
+@dataclass(frozen=True, slots=True)
+class CFireFunction:
+    """A firing function of the generated C: ``<prefix>_start_<name>`` (and ``_end_``)."""
+
+    name: str
+    f: CFiring
+
+
+@dataclass(frozen=True, slots=True)
+class _Fire:
+    functions: tuple[CFireFunction, ...] = ()
+    of: tuple[str, ...] = ()
+    may_fly: tuple[bool, ...] = ()
+    param_start: tuple[int, ...] = ()
+    params: tuple[int, ...] = ()
+
+
+def _firing_code(
+    net: Net,
+    code: str,
+    token_type: str,
+    token_max: int,
+    rank: dict[int, int],
+    transitions: Sequence[CTransition],
+) -> tuple[str, _Fire]:
+    """The firing form chosen for ``code`` and its functions (see :func:`build_view`)."""
+    nt = len(net.transitions)
+    if code == "tables":
+        return "tables", _Fire()
+    actions = {
+        t.index: (t.action, "".join(", " + a.text for a in t.action_args))
+        for t in transitions
+        if t.action
+    }
+    if code == "inline" or (code == "auto" and nt <= INLINE_MAX_TRANSITIONS):
+        fs = firings(net, token_type, token_max, rank, actions=actions)
+        return "inline", _Fire(
+            tuple(CFireFunction(str(i), f) for i, (f, _) in enumerate(fs)),
+            tuple(str(i) for i in range(nt)),
+            tuple(f.may_fly for f, _ in fs),
+        )
+    fs = firings(net, token_type, token_max, rank, shaped=True, actions=actions)
+    shapes: dict[CFiring, int] = {}
+    for f, _ in fs:
+        shapes.setdefault(f, len(shapes))
+    if code == "auto" and len(shapes) > SHAPED_MAX_FUNCTIONS:
+        return "tables", _Fire()
+    start = [0]
+    params: list[int] = []
+    for _, ps in fs:
+        params.extend(ps)
+        start.append(len(params))
+    return "shaped", _Fire(
+        tuple(CFireFunction(f"s{k}", f) for f, k in shapes.items()),
+        tuple(f"s{shapes[f]}" for f, _ in fs),
+        tuple(f.may_fly for f, _ in fs),
+        tuple(start),
+        tuple(params),
+    )
+
+
 def build_view(
     net: Net,
     prefix: str | None = None,
@@ -347,9 +420,12 @@ def build_view(
     (default: the number of timed transitions times 4, at least 1).
     ``file_base`` names the files (``<file_base>.h``), default the prefix.
     ``firing_code`` is ``inline`` (straight-line code for each transition, arcs as
-    constants: fastest while the code stays in the caches), ``tables`` (one copy of
-    the firing code walking the arc tables: code size independent of the net) or
-    ``auto``: inline up to :data:`INLINE_MAX_TRANSITIONS` transitions.
+    constants: fastest while the code stays in the caches), ``shaped`` (the same
+    code with the transition's numbers read from a parameter block, one function
+    for all transitions of one shape), ``tables`` (one copy of the firing code
+    walking the arc tables: code size independent of the net) or ``auto``: inline
+    up to :data:`INLINE_MAX_TRANSITIONS` transitions, else shaped up to
+    :data:`SHAPED_MAX_FUNCTIONS` shapes, else tables.
     Raises :class:`~pnl.diagnostics.PnlError` when the net cannot be expressed.
     """
     diags = Diagnostics()
@@ -480,7 +556,8 @@ def build_view(
             net.origin, f"firing code {firing_code!r} is not one of {', '.join(FIRING_CODES)}"
         )
         diags.raise_if_errors()
-    straight = firing_code == "inline" or (firing_code == "auto" and nt <= INLINE_MAX_TRANSITIONS)
+    mode, fire = _firing_code(net, firing_code, token_type, token_max, rank, transitions)
+    straight = mode != "tables"
     csrs = {
         "pre": _csr([t.pre for t in net.transitions]),
         "post": _csr([t.post for t in net.transitions]),
@@ -553,6 +630,11 @@ def build_view(
         any_action=any(t.action is not None for t in net.transitions),
         any_read=any(t.read for t in net.transitions),
         any_inhibit=any(t.inhibit for t in net.transitions),
-        straight=straight,
-        firings=firings(net, token_type, token_max, rank) if straight else (),
+        firing_mode=mode,
+        fire_functions=fire.functions,
+        fire_of=fire.of,
+        fire_may_fly=fire.may_fly,
+        param_start=_padded(fire.param_start),
+        params=_padded(fire.params),
+        param_ix_type=uint_type(max(len(fire.params), 1)),
     )

@@ -37,7 +37,7 @@ def _load(path: Path) -> Net:
         pytest.skip(f"{path.name} does not load: {err}")
 
 
-@pytest.mark.parametrize("code", ["inline", "tables"])
+@pytest.mark.parametrize("code", ["inline", "shaped", "tables"])
 @pytest.mark.parametrize("path", MODELS, ids=[str(p.relative_to(ROOT)) for p in MODELS])
 def test_models_match_interpreter(path: Path, code: str) -> None:
     need("gcc")
@@ -51,7 +51,7 @@ def test_models_match_interpreter(path: Path, code: str) -> None:
             )
 
 
-@pytest.mark.parametrize("code", ["inline", "tables"])
+@pytest.mark.parametrize("code", ["inline", "shaped", "tables"])
 def test_host_schedule_matches(code: str) -> None:
     """Injects and takes at given times, guards and inject-in-action all agree."""
     b = NetBuilder("hosted")
@@ -91,7 +91,7 @@ def test_host_schedule_matches(code: str) -> None:
             )
 
 
-@pytest.mark.parametrize("code", ["inline", "tables"])
+@pytest.mark.parametrize("code", ["inline", "shaped", "tables"])
 def test_short_and_long_delays_interleave(code: str) -> None:
     """Delays on both sides of the calendar's 32 buckets finish at the same instants.
 
@@ -129,7 +129,7 @@ def test_short_and_long_delays_interleave(code: str) -> None:
             assert_same(run_py(net, seed, policy, 2000, 600), run_c(exe, seed, policy, 2000, 600))
 
 
-@pytest.mark.parametrize("code", ["inline", "tables"])
+@pytest.mark.parametrize("code", ["inline", "shaped", "tables"])
 def test_a_place_with_many_dependents_matches(code: str) -> None:
     """A shared place with more dependents than the inline re-checks take (the table walk)."""
     from pnl.compiler.c_fire import MAX_INLINE_DEPENDENTS
@@ -241,7 +241,7 @@ def random_nets(draw: st.DrawFn) -> tuple[Net, list[tuple[int, str, int, int]]]:
     random_nets(),
     st.integers(0, 2**64 - 1),
     st.sampled_from(["order", "random"]),
-    st.sampled_from(["inline", "tables"]),
+    st.sampled_from(["inline", "shaped", "tables"]),
 )
 def test_random_nets_match_interpreter(
     case: tuple[Net, list[tuple[int, str, int, int]]], seed: int, policy: str, code: str

@@ -258,17 +258,35 @@ def _chain(n: int) -> Net:
     return b.build()
 
 
-def test_firing_code_is_inline_for_small_nets_and_tables_for_large() -> None:
-    from pnl.compiler.cview import INLINE_MAX_TRANSITIONS
+def _mixed(n: int) -> Net:
+    """n transitions of n different shapes (each takes i + 1 tokens)."""
+    b = NetBuilder("mixed")
+    b.place("A", 1)
+    for i in range(n):
+        b.transition(f"T{i}", pre={"A": i + 1}, post={"A": i + 1})
+    return b.build()
+
+
+def test_firing_code_choice() -> None:
+    """auto: inline for small nets, one function a shape for large regular ones, the table
+    walk for large irregular ones."""
+    from pnl.compiler.cview import INLINE_MAX_TRANSITIONS, SHAPED_MAX_FUNCTIONS
 
     small, large = _chain(INLINE_MAX_TRANSITIONS), _chain(INLINE_MAX_TRANSITIONS + 1)
-    assert build_view(small).straight and len(build_view(small).firings) == len(small.transitions)
-    assert not build_view(large).straight and build_view(large).firings == ()
-    assert build_view(large, firing_code="inline").straight
-    assert not build_view(small, firing_code="tables").straight
+    assert build_view(small).firing_mode == "inline"
+    v = build_view(large)
+    # one shape for the chain, one for its last transition (which enables nothing)
+    assert v.firing_mode == "shaped" and len(v.fire_functions) == 2
+    assert len(v.param_start) == len(large.transitions) + 1
+    assert build_view(_mixed(SHAPED_MAX_FUNCTIONS + 1)).firing_mode == "tables"
+    assert build_view(large, firing_code="inline").firing_mode == "inline"
+    assert build_view(small, firing_code="tables").firing_mode == "tables"
     c_inline = generate_c(small)["chain.c"]
+    c_shaped = generate_c(small, firing_code="shaped")["chain.c"]
     c_tables = generate_c(small, firing_code="tables")["chain.c"]
-    assert "static int chain_start_0(chain_t *s)" in c_inline and "chain_pre_start" in c_inline
+    assert "static int chain_start_0(chain_t *s)" in c_inline
+    assert "static int chain_start_s0(chain_t *s, const uint32_t *P)" in c_shaped
+    assert "chain_start_s2" not in c_shaped and "chain_params[" in c_shaped
     assert "chain_start_0" not in c_tables and "chain_post_start" in c_tables
     with pytest.raises(pnl.PnlError, match="firing code 'fast'"):
         build_view(small, firing_code="fast")
@@ -284,19 +302,19 @@ def test_inline_rechecks_go_one_way_where_they_can() -> None:
     b.transition("T", pre={"A": 1}, post={"B": 1})
     b.transition("U", pre={"B": 2, "A": 1})
     b.transition("V", pre={"B": 1}, inhibit={"B": 3})
-    f = build_view(b.build()).firings
+    f = [fn.f for fn in build_view(b.build()).fire_functions]
     consume_a = {r.bit.transition: r for r in f[0].consume[0].rechecks}
-    assert consume_a[0].how == "disable" and consume_a[0].cond == "(uint32_t)s->m[0] < 1U"
+    assert consume_a[0].how == "disable" and consume_a[0].cond == "(uint32_t)s->m[0U] < 1U"
     assert consume_a[1].how == "disable"
     produce_b = {r.bit.transition: r for r in f[0].produce_now[0].rechecks}
-    assert produce_b[1].how == "enable" and "s->m[1] >= 2U" in produce_b[1].cond
+    assert produce_b[1].how == "enable" and "s->m[1U] >= 2U" in produce_b[1].cond
     assert produce_b[2].how == "full"
-    assert "s->m[1] >= 1U" not in produce_b[2].cond  # known after B += 1
+    assert "s->m[1U] >= 1U" not in produce_b[2].cond  # known after B += 1
 
 
 def test_cli_compile_firing_code(tmp_path: Path) -> None:
     model = str(ROOT / "models" / "producer_consumer.pnl")
-    for code in ("inline", "tables"):
+    for code in ("inline", "shaped", "tables"):
         assert main(["compile", model, "-o", str(tmp_path / code), "--firing-code", code]) == 0
     inline = (tmp_path / "inline" / "producer_consumer.c").read_text()
     tables = (tmp_path / "tables" / "producer_consumer.c").read_text()

@@ -54,11 +54,13 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     )
     p.add_argument(
         "--firing-code",
-        choices=("auto", "inline", "tables"),
+        choices=("auto", "inline", "shaped", "tables"),
         default="auto",
         help="inline: straight-line code for each transition (fastest for small nets); "
-        "tables: one copy walking the arc tables (code size independent of the net); "
-        "auto (default): inline up to 64 transitions",
+        "shaped: the same code shared by the transitions of one shape, their numbers read "
+        "from a table; tables: one copy walking the arc tables (code size independent of "
+        "the net); auto (default): inline up to 64 transitions, else shaped up to 64 "
+        "shapes, else tables",
     )
     p.add_argument("--driver", action="store_true", help="also write <prefix>_driver.c")
     p.set_defaults(func=run)

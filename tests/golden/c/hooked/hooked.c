@@ -461,20 +461,20 @@ static inline bool hooked_pop_due(hooked_t *s, uint32_t now, hooked_inflight_t *
 static int hooked_end_0(hooked_t *s)
 {
     /* arm.BUSY += 1 */
-    if ((uint32_t)s->m[1] > 65534U) {
+    if ((uint32_t)s->m[1U] > 65534U) {
         return HOOKED_E_OVERFLOW;
     }
-    s->m[1] = (uint16_t)(s->m[1] + 1U);
-    if ((s->enabled[0] & 0x00000001U) == 0U && ((uint32_t)s->m[0] >= 1U && (uint32_t)s->m[3] < 1U && (uint32_t)s->m[2] + s->pending[2] <= 1U)) {
+    s->m[1U] = (uint16_t)(s->m[1U] + 1U);
+    if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[0U] >= 1U && (uint32_t)s->m[3U] < 1U && (uint32_t)s->m[2U] + s->pending[2U] <= 1U)) {
         hooked_on(s, 0U, 0x00000001U); /* arm.GO */
     }
     /* OUT += 1 */
-    s->pending[2] = (uint16_t)(s->pending[2] - 1U);
-    if ((uint32_t)s->m[2] > 65534U) {
+    s->pending[2U] = (uint16_t)(s->pending[2U] - 1U);
+    if ((uint32_t)s->m[2U] > 65534U) {
         return HOOKED_E_OVERFLOW;
     }
-    s->m[2] = (uint16_t)(s->m[2] + 1U);
-    if ((s->enabled[0] & 0x00000002U) == 0U && ((uint32_t)s->m[2] >= 2U)) {
+    s->m[2U] = (uint16_t)(s->m[2U] + 1U);
+    if ((s->enabled[0U] & 0x00000002U) == 0U && ((uint32_t)s->m[2U] >= 2U)) {
         hooked_on(s, 0U, 0x00000002U); /* FLUSH */
     }
     return HOOKED_OK;
@@ -488,13 +488,13 @@ static int hooked_start_0(hooked_t *s)
     uint32_t finish;
     s->seq++;
     /* IN -= 1 */
-    s->m[0] = (uint16_t)(s->m[0] - 1U);
-    if ((uint32_t)s->m[0] < 1U) {
+    s->m[0U] = (uint16_t)(s->m[0U] - 1U);
+    if ((uint32_t)s->m[0U] < 1U) {
         hooked_off(s, 0U, 0x00000001U); /* arm.GO */
     }
     /* arm.BUSY -= 1 */
-    s->m[1] = (uint16_t)(s->m[1] - 1U);
-    if ((uint32_t)s->m[1] < 1U) {
+    s->m[1U] = (uint16_t)(s->m[1U] - 1U);
+    if ((uint32_t)s->m[1U] < 1U) {
         hooked_off(s, 0U, 0x00000001U); /* arm.GO */
     }
     s->calling = (uint8_t)0U;
@@ -508,8 +508,8 @@ static int hooked_start_0(hooked_t *s)
         return HOOKED_E_INFLIGHT_FULL;
     }
     /* OUT: 1 more promised */
-    s->pending[2] = (uint16_t)(s->pending[2] + 1U);
-    if ((uint32_t)s->m[2] + s->pending[2] > 1U) {
+    s->pending[2U] = (uint16_t)(s->pending[2U] + 1U);
+    if ((uint32_t)s->m[2U] + s->pending[2U] > 1U) {
         hooked_off(s, 0U, 0x00000001U); /* arm.GO */
     }
     finish = s->now + (uint32_t)d;
@@ -538,11 +538,11 @@ static int hooked_start_1(hooked_t *s)
     uint32_t finish;
     s->seq++;
     /* OUT -= 2 */
-    s->m[2] = (uint16_t)(s->m[2] - 2U);
-    if ((s->enabled[0] & 0x00000001U) == 0U && ((uint32_t)s->m[0] >= 1U && (uint32_t)s->m[1] >= 1U && (uint32_t)s->m[3] < 1U && (uint32_t)s->m[2] + s->pending[2] <= 1U)) {
+    s->m[2U] = (uint16_t)(s->m[2U] - 2U);
+    if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[0U] >= 1U && (uint32_t)s->m[1U] >= 1U && (uint32_t)s->m[3U] < 1U && (uint32_t)s->m[2U] + s->pending[2U] <= 1U)) {
         hooked_on(s, 0U, 0x00000001U); /* arm.GO */
     }
-    if ((uint32_t)s->m[2] < 2U) {
+    if ((uint32_t)s->m[2U] < 2U) {
         hooked_off(s, 0U, 0x00000002U); /* FLUSH */
     }
     s->calling = (uint8_t)1U;

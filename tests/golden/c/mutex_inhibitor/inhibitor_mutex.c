@@ -314,16 +314,16 @@ static int inhibitor_mutex_start_0(inhibitor_mutex_t *s)
     const uint32_t seq = s->seq;
     s->seq++;
     /* idle_a -= 1 */
-    s->m[0] = (uint16_t)(s->m[0] - 1U);
-    if ((uint32_t)s->m[0] < 1U) {
+    s->m[0U] = (uint16_t)(s->m[0U] - 1U);
+    if ((uint32_t)s->m[0U] < 1U) {
         inhibitor_mutex_off(s, 0U, 0x00000004U); /* REQUEST_A */
     }
     /* want_a += 1 */
-    if ((uint32_t)s->m[1] > 65534U) {
+    if ((uint32_t)s->m[1U] > 65534U) {
         return INHIBITOR_MUTEX_E_OVERFLOW;
     }
-    s->m[1] = (uint16_t)(s->m[1] + 1U);
-    if ((s->enabled[0] & 0x00000001U) == 0U && ((uint32_t)s->m[5] < 1U)) {
+    s->m[1U] = (uint16_t)(s->m[1U] + 1U);
+    if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[5U] < 1U)) {
         inhibitor_mutex_on(s, 0U, 0x00000001U); /* ENTER_A */
     }
     inhibitor_mutex_off(s, 0U, 0x00000002U); /* ENTER_B */
@@ -337,19 +337,19 @@ static int inhibitor_mutex_start_1(inhibitor_mutex_t *s)
     const uint32_t seq = s->seq;
     s->seq++;
     /* want_a -= 1 */
-    s->m[1] = (uint16_t)(s->m[1] - 1U);
-    if ((uint32_t)s->m[1] < 1U) {
+    s->m[1U] = (uint16_t)(s->m[1U] - 1U);
+    if ((uint32_t)s->m[1U] < 1U) {
         inhibitor_mutex_off(s, 0U, 0x00000001U); /* ENTER_A */
     }
-    if ((s->enabled[0] & 0x00000002U) == 0U && ((uint32_t)s->m[4] >= 1U && (uint32_t)s->m[1] < 1U && (uint32_t)s->m[2] < 1U)) {
+    if ((s->enabled[0U] & 0x00000002U) == 0U && ((uint32_t)s->m[4U] >= 1U && (uint32_t)s->m[1U] < 1U && (uint32_t)s->m[2U] < 1U)) {
         inhibitor_mutex_on(s, 0U, 0x00000002U); /* ENTER_B */
     }
     /* critical_a += 1 */
-    if ((uint32_t)s->m[2] > 65534U) {
+    if ((uint32_t)s->m[2U] > 65534U) {
         return INHIBITOR_MUTEX_E_OVERFLOW;
     }
-    s->m[2] = (uint16_t)(s->m[2] + 1U);
-    if ((s->enabled[0] & 0x00000008U) == 0U && (true)) {
+    s->m[2U] = (uint16_t)(s->m[2U] + 1U);
+    if ((s->enabled[0U] & 0x00000008U) == 0U && (true)) {
         inhibitor_mutex_on(s, 0U, 0x00000008U); /* LEAVE_A */
     }
     inhibitor_mutex_off(s, 0U, 0x00000002U); /* ENTER_B */
@@ -361,11 +361,11 @@ static int inhibitor_mutex_start_1(inhibitor_mutex_t *s)
 static int inhibitor_mutex_end_2(inhibitor_mutex_t *s)
 {
     /* idle_a += 1 */
-    if ((uint32_t)s->m[0] > 65534U) {
+    if ((uint32_t)s->m[0U] > 65534U) {
         return INHIBITOR_MUTEX_E_OVERFLOW;
     }
-    s->m[0] = (uint16_t)(s->m[0] + 1U);
-    if ((s->enabled[0] & 0x00000004U) == 0U && (true)) {
+    s->m[0U] = (uint16_t)(s->m[0U] + 1U);
+    if ((s->enabled[0U] & 0x00000004U) == 0U && (true)) {
         inhibitor_mutex_on(s, 0U, 0x00000004U); /* REQUEST_A */
     }
     return INHIBITOR_MUTEX_OK;
@@ -378,11 +378,11 @@ static int inhibitor_mutex_start_2(inhibitor_mutex_t *s)
     uint32_t finish;
     s->seq++;
     /* critical_a -= 1 */
-    s->m[2] = (uint16_t)(s->m[2] - 1U);
-    if ((uint32_t)s->m[2] < 1U) {
+    s->m[2U] = (uint16_t)(s->m[2U] - 1U);
+    if ((uint32_t)s->m[2U] < 1U) {
         inhibitor_mutex_off(s, 0U, 0x00000008U); /* LEAVE_A */
     }
-    if ((s->enabled[0] & 0x00000002U) == 0U && ((uint32_t)s->m[4] >= 1U && (uint32_t)s->m[1] < 1U && (uint32_t)s->m[2] < 1U)) {
+    if ((s->enabled[0U] & 0x00000002U) == 0U && ((uint32_t)s->m[4U] >= 1U && (uint32_t)s->m[1U] < 1U && (uint32_t)s->m[2U] < 1U)) {
         inhibitor_mutex_on(s, 0U, 0x00000002U); /* ENTER_B */
     }
     if ((uint32_t)s->n_inflight >= (uint32_t)INHIBITOR_MUTEX_MAX_INFLIGHT) {
@@ -401,16 +401,16 @@ static int inhibitor_mutex_start_3(inhibitor_mutex_t *s)
     const uint32_t seq = s->seq;
     s->seq++;
     /* idle_b -= 1 */
-    s->m[3] = (uint16_t)(s->m[3] - 1U);
-    if ((uint32_t)s->m[3] < 1U) {
+    s->m[3U] = (uint16_t)(s->m[3U] - 1U);
+    if ((uint32_t)s->m[3U] < 1U) {
         inhibitor_mutex_off(s, 0U, 0x00000010U); /* REQUEST_B */
     }
     /* want_b += 1 */
-    if ((uint32_t)s->m[4] > 65534U) {
+    if ((uint32_t)s->m[4U] > 65534U) {
         return INHIBITOR_MUTEX_E_OVERFLOW;
     }
-    s->m[4] = (uint16_t)(s->m[4] + 1U);
-    if ((s->enabled[0] & 0x00000002U) == 0U && ((uint32_t)s->m[1] < 1U && (uint32_t)s->m[2] < 1U)) {
+    s->m[4U] = (uint16_t)(s->m[4U] + 1U);
+    if ((s->enabled[0U] & 0x00000002U) == 0U && ((uint32_t)s->m[1U] < 1U && (uint32_t)s->m[2U] < 1U)) {
         inhibitor_mutex_on(s, 0U, 0x00000002U); /* ENTER_B */
     }
     inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_FIRE, seq, 3U, s->now, 0U, 0U);
@@ -423,17 +423,17 @@ static int inhibitor_mutex_start_4(inhibitor_mutex_t *s)
     const uint32_t seq = s->seq;
     s->seq++;
     /* want_b -= 1 */
-    s->m[4] = (uint16_t)(s->m[4] - 1U);
-    if ((uint32_t)s->m[4] < 1U) {
+    s->m[4U] = (uint16_t)(s->m[4U] - 1U);
+    if ((uint32_t)s->m[4U] < 1U) {
         inhibitor_mutex_off(s, 0U, 0x00000002U); /* ENTER_B */
     }
     /* critical_b += 1 */
-    if ((uint32_t)s->m[5] > 65534U) {
+    if ((uint32_t)s->m[5U] > 65534U) {
         return INHIBITOR_MUTEX_E_OVERFLOW;
     }
-    s->m[5] = (uint16_t)(s->m[5] + 1U);
+    s->m[5U] = (uint16_t)(s->m[5U] + 1U);
     inhibitor_mutex_off(s, 0U, 0x00000001U); /* ENTER_A */
-    if ((s->enabled[0] & 0x00000020U) == 0U && (true)) {
+    if ((s->enabled[0U] & 0x00000020U) == 0U && (true)) {
         inhibitor_mutex_on(s, 0U, 0x00000020U); /* LEAVE_B */
     }
     inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_FIRE, seq, 4U, s->now, 0U, 0U);
@@ -444,11 +444,11 @@ static int inhibitor_mutex_start_4(inhibitor_mutex_t *s)
 static int inhibitor_mutex_end_5(inhibitor_mutex_t *s)
 {
     /* idle_b += 1 */
-    if ((uint32_t)s->m[3] > 65534U) {
+    if ((uint32_t)s->m[3U] > 65534U) {
         return INHIBITOR_MUTEX_E_OVERFLOW;
     }
-    s->m[3] = (uint16_t)(s->m[3] + 1U);
-    if ((s->enabled[0] & 0x00000010U) == 0U && (true)) {
+    s->m[3U] = (uint16_t)(s->m[3U] + 1U);
+    if ((s->enabled[0U] & 0x00000010U) == 0U && (true)) {
         inhibitor_mutex_on(s, 0U, 0x00000010U); /* REQUEST_B */
     }
     return INHIBITOR_MUTEX_OK;
@@ -461,11 +461,11 @@ static int inhibitor_mutex_start_5(inhibitor_mutex_t *s)
     uint32_t finish;
     s->seq++;
     /* critical_b -= 1 */
-    s->m[5] = (uint16_t)(s->m[5] - 1U);
-    if ((s->enabled[0] & 0x00000001U) == 0U && ((uint32_t)s->m[1] >= 1U && (uint32_t)s->m[5] < 1U)) {
+    s->m[5U] = (uint16_t)(s->m[5U] - 1U);
+    if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[1U] >= 1U && (uint32_t)s->m[5U] < 1U)) {
         inhibitor_mutex_on(s, 0U, 0x00000001U); /* ENTER_A */
     }
-    if ((uint32_t)s->m[5] < 1U) {
+    if ((uint32_t)s->m[5U] < 1U) {
         inhibitor_mutex_off(s, 0U, 0x00000020U); /* LEAVE_B */
     }
     if ((uint32_t)s->n_inflight >= (uint32_t)INHIBITOR_MUTEX_MAX_INFLIGHT) {

@@ -315,20 +315,20 @@ static inline bool producer_consumer_pop_due(producer_consumer_t *s, uint32_t no
 static int producer_consumer_end_0(producer_consumer_t *s)
 {
     /* producer_ready += 1 */
-    if ((uint32_t)s->m[0] > 65534U) {
+    if ((uint32_t)s->m[0U] > 65534U) {
         return PRODUCER_CONSUMER_E_OVERFLOW;
     }
-    s->m[0] = (uint16_t)(s->m[0] + 1U);
-    if ((s->enabled[0] & 0x00000001U) == 0U && ((uint32_t)s->m[3] >= 2U && (uint32_t)s->m[2] + s->pending[2] <= 4U)) {
+    s->m[0U] = (uint16_t)(s->m[0U] + 1U);
+    if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[3U] >= 2U && (uint32_t)s->m[2U] + s->pending[2U] <= 4U)) {
         producer_consumer_on(s, 0U, 0x00000001U); /* PRODUCE */
     }
     /* buffer += 2 */
-    s->pending[2] = (uint16_t)(s->pending[2] - 2U);
-    if ((uint32_t)s->m[2] > 65533U) {
+    s->pending[2U] = (uint16_t)(s->pending[2U] - 2U);
+    if ((uint32_t)s->m[2U] > 65533U) {
         return PRODUCER_CONSUMER_E_OVERFLOW;
     }
-    s->m[2] = (uint16_t)(s->m[2] + 2U);
-    if ((s->enabled[0] & 0x00000002U) == 0U && ((uint32_t)s->m[1] >= 1U && (uint32_t)s->m[2] >= 3U)) {
+    s->m[2U] = (uint16_t)(s->m[2U] + 2U);
+    if ((s->enabled[0U] & 0x00000002U) == 0U && ((uint32_t)s->m[1U] >= 1U && (uint32_t)s->m[2U] >= 3U)) {
         producer_consumer_on(s, 0U, 0x00000002U); /* CONSUME */
     }
     return PRODUCER_CONSUMER_OK;
@@ -341,21 +341,21 @@ static int producer_consumer_start_0(producer_consumer_t *s)
     uint32_t finish;
     s->seq++;
     /* producer_ready -= 1 */
-    s->m[0] = (uint16_t)(s->m[0] - 1U);
-    if ((uint32_t)s->m[0] < 1U) {
+    s->m[0U] = (uint16_t)(s->m[0U] - 1U);
+    if ((uint32_t)s->m[0U] < 1U) {
         producer_consumer_off(s, 0U, 0x00000001U); /* PRODUCE */
     }
     /* free -= 2 */
-    s->m[3] = (uint16_t)(s->m[3] - 2U);
-    if ((uint32_t)s->m[3] < 2U) {
+    s->m[3U] = (uint16_t)(s->m[3U] - 2U);
+    if ((uint32_t)s->m[3U] < 2U) {
         producer_consumer_off(s, 0U, 0x00000001U); /* PRODUCE */
     }
     if ((uint32_t)s->n_inflight >= (uint32_t)PRODUCER_CONSUMER_MAX_INFLIGHT) {
         return PRODUCER_CONSUMER_E_INFLIGHT_FULL;
     }
     /* buffer: 2 more promised */
-    s->pending[2] = (uint16_t)(s->pending[2] + 2U);
-    if ((uint32_t)s->m[2] + s->pending[2] > 4U) {
+    s->pending[2U] = (uint16_t)(s->pending[2U] + 2U);
+    if ((uint32_t)s->m[2U] + s->pending[2U] > 4U) {
         producer_consumer_off(s, 0U, 0x00000001U); /* PRODUCE */
     }
     finish = s->now + 2U;
@@ -369,19 +369,19 @@ static int producer_consumer_start_0(producer_consumer_t *s)
 static int producer_consumer_end_1(producer_consumer_t *s)
 {
     /* consumer_ready += 1 */
-    if ((uint32_t)s->m[1] > 65534U) {
+    if ((uint32_t)s->m[1U] > 65534U) {
         return PRODUCER_CONSUMER_E_OVERFLOW;
     }
-    s->m[1] = (uint16_t)(s->m[1] + 1U);
-    if ((s->enabled[0] & 0x00000002U) == 0U && ((uint32_t)s->m[2] >= 3U)) {
+    s->m[1U] = (uint16_t)(s->m[1U] + 1U);
+    if ((s->enabled[0U] & 0x00000002U) == 0U && ((uint32_t)s->m[2U] >= 3U)) {
         producer_consumer_on(s, 0U, 0x00000002U); /* CONSUME */
     }
     /* free += 3 */
-    if ((uint32_t)s->m[3] > 65532U) {
+    if ((uint32_t)s->m[3U] > 65532U) {
         return PRODUCER_CONSUMER_E_OVERFLOW;
     }
-    s->m[3] = (uint16_t)(s->m[3] + 3U);
-    if ((s->enabled[0] & 0x00000001U) == 0U && ((uint32_t)s->m[0] >= 1U && (uint32_t)s->m[2] + s->pending[2] <= 4U)) {
+    s->m[3U] = (uint16_t)(s->m[3U] + 3U);
+    if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[0U] >= 1U && (uint32_t)s->m[2U] + s->pending[2U] <= 4U)) {
         producer_consumer_on(s, 0U, 0x00000001U); /* PRODUCE */
     }
     return PRODUCER_CONSUMER_OK;
@@ -394,16 +394,16 @@ static int producer_consumer_start_1(producer_consumer_t *s)
     uint32_t finish;
     s->seq++;
     /* consumer_ready -= 1 */
-    s->m[1] = (uint16_t)(s->m[1] - 1U);
-    if ((uint32_t)s->m[1] < 1U) {
+    s->m[1U] = (uint16_t)(s->m[1U] - 1U);
+    if ((uint32_t)s->m[1U] < 1U) {
         producer_consumer_off(s, 0U, 0x00000002U); /* CONSUME */
     }
     /* buffer -= 3 */
-    s->m[2] = (uint16_t)(s->m[2] - 3U);
-    if ((s->enabled[0] & 0x00000001U) == 0U && ((uint32_t)s->m[0] >= 1U && (uint32_t)s->m[3] >= 2U && (uint32_t)s->m[2] + s->pending[2] <= 4U)) {
+    s->m[2U] = (uint16_t)(s->m[2U] - 3U);
+    if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[0U] >= 1U && (uint32_t)s->m[3U] >= 2U && (uint32_t)s->m[2U] + s->pending[2U] <= 4U)) {
         producer_consumer_on(s, 0U, 0x00000001U); /* PRODUCE */
     }
-    if ((uint32_t)s->m[2] < 3U) {
+    if ((uint32_t)s->m[2U] < 3U) {
         producer_consumer_off(s, 0U, 0x00000002U); /* CONSUME */
     }
     if ((uint32_t)s->n_inflight >= (uint32_t)PRODUCER_CONSUMER_MAX_INFLIGHT) {
