@@ -68,8 +68,8 @@ class CBit:
 class CRecheck:
     """A re-check after one place changed.
 
-    ``how`` is ``off`` (the bit is cleared), ``disable`` (cleared when ``cond``
-    holds), ``enable`` (if the bit is clear, ``cond`` -- the full enabling -- is
+    ``how`` is ``off`` / ``on`` (the bit is cleared / set), ``disable`` (cleared
+    when ``cond`` holds), ``enable`` (if the bit is clear, ``cond`` -- the full enabling -- is
     evaluated and the bit set when it holds) or ``full`` (the bit becomes ``cond``).
     """
 
@@ -278,6 +278,8 @@ def _rechecks(
                 out.append(CRecheck("disable", bit, " || ".join(conds)))
         elif full == "false":
             out.append(CRecheck("off", bit, ""))
+        elif full == "true":  # enabled now for sure (setting a set bit is harmless)
+            out.append(CRecheck("on", bit, ""))
         elif ways == {"enable"}:
             out.append(CRecheck("enable", bit, full))
         else:

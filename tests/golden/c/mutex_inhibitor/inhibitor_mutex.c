@@ -349,9 +349,7 @@ static int inhibitor_mutex_start_1(inhibitor_mutex_t *s)
         return INHIBITOR_MUTEX_E_OVERFLOW;
     }
     s->m[2U] = (uint16_t)(s->m[2U] + 1U);
-    if ((s->enabled[0U] & 0x00000008U) == 0U && (true)) {
-        inhibitor_mutex_on(s, 0U, 0x00000008U); /* LEAVE_A */
-    }
+    inhibitor_mutex_on(s, 0U, 0x00000008U); /* LEAVE_A */
     inhibitor_mutex_off(s, 0U, 0x00000002U); /* ENTER_B */
     inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_FIRE, seq, 1U, s->now, 0U, 0U);
     return INHIBITOR_MUTEX_OK;
@@ -365,9 +363,7 @@ static int inhibitor_mutex_end_2(inhibitor_mutex_t *s)
         return INHIBITOR_MUTEX_E_OVERFLOW;
     }
     s->m[0U] = (uint16_t)(s->m[0U] + 1U);
-    if ((s->enabled[0U] & 0x00000004U) == 0U && (true)) {
-        inhibitor_mutex_on(s, 0U, 0x00000004U); /* REQUEST_A */
-    }
+    inhibitor_mutex_on(s, 0U, 0x00000004U); /* REQUEST_A */
     return INHIBITOR_MUTEX_OK;
 }
 
@@ -433,9 +429,7 @@ static int inhibitor_mutex_start_4(inhibitor_mutex_t *s)
     }
     s->m[5U] = (uint16_t)(s->m[5U] + 1U);
     inhibitor_mutex_off(s, 0U, 0x00000001U); /* ENTER_A */
-    if ((s->enabled[0U] & 0x00000020U) == 0U && (true)) {
-        inhibitor_mutex_on(s, 0U, 0x00000020U); /* LEAVE_B */
-    }
+    inhibitor_mutex_on(s, 0U, 0x00000020U); /* LEAVE_B */
     inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_FIRE, seq, 4U, s->now, 0U, 0U);
     return INHIBITOR_MUTEX_OK;
 }
@@ -448,9 +442,7 @@ static int inhibitor_mutex_end_5(inhibitor_mutex_t *s)
         return INHIBITOR_MUTEX_E_OVERFLOW;
     }
     s->m[3U] = (uint16_t)(s->m[3U] + 1U);
-    if ((s->enabled[0U] & 0x00000010U) == 0U && (true)) {
-        inhibitor_mutex_on(s, 0U, 0x00000010U); /* REQUEST_B */
-    }
+    inhibitor_mutex_on(s, 0U, 0x00000010U); /* REQUEST_B */
     return INHIBITOR_MUTEX_OK;
 }
 
