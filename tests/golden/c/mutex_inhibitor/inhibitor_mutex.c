@@ -195,6 +195,9 @@ static uint32_t inhibitor_mutex_select(inhibitor_mutex_t *s)
     int32_t top = 0;
     bool done = false;
     uint32_t bits = s->enabled[0];
+    if (s->policy == (uint8_t)INHIBITOR_MUTEX_POLICY_ORDER) { /* no guards: the first by rank */
+        return bits != 0U ? inhibitor_mutex_by_rank[inhibitor_mutex_ctz(bits)] : INHIBITOR_MUTEX_NO_TRANSITION;
+    }
     while (bits != 0U) {
         {
             {

@@ -198,6 +198,9 @@ static uint32_t producer_consumer_select(producer_consumer_t *s)
     int32_t top = 0;
     bool done = false;
     uint32_t bits = s->enabled[0];
+    if (s->policy == (uint8_t)PRODUCER_CONSUMER_POLICY_ORDER) { /* no guards: the first by rank */
+        return bits != 0U ? producer_consumer_by_rank[producer_consumer_ctz(bits)] : PRODUCER_CONSUMER_NO_TRANSITION;
+    }
     while (bits != 0U) {
         {
             {
