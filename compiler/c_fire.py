@@ -62,6 +62,17 @@ class CBit:
     name: str  # for the comment ("" in the shaped form)
     word: str
     mask: str
+    shaped: bool  # word and mask are parameters
+
+
+@dataclass(frozen=True, slots=True)
+class CGroup:
+    """Re-checks of one kind and condition (``on``, ``off``, ``disable``) done together:
+    one test, then the bits (in the inline form, one mask a bitmap word)."""
+
+    how: str
+    cond: str
+    bits: tuple[CBit, ...]
 
 
 @dataclass(frozen=True, slots=True)
@@ -88,7 +99,21 @@ class CChange:
     capacity: bool  # the place has a capacity (pending[] is kept for it)
     overflow_above: int | None  # produce: m[p] above this overflows; None: always overflows
     touch: bool  # too many dependents: the generic table-driven re-check
-    rechecks: tuple[CRecheck, ...]
+    rechecks: tuple[CRecheck, ...]  # one a dependent
+
+    @property
+    def groups(self) -> tuple[CGroup | CRecheck, ...]:
+        """The re-checks as printed: ``on``/``off``/``disable`` ones of one condition
+        grouped (they touch only their own bits, so their order does not matter), then
+        the ``enable`` and ``full`` ones."""
+        keyed: dict[tuple[str, str], list[CBit]] = {}
+        rest: list[CGroup | CRecheck] = []
+        for r in self.rechecks:
+            if r.how in ("on", "off", "disable"):
+                keyed.setdefault((r.how, r.cond), []).append(r.bit)
+            else:
+                rest.append(r)
+        return tuple(CGroup(h, c, _merged(bits)) for (h, c), bits in keyed.items()) + tuple(rest)
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,6 +137,33 @@ class CFiring:
     may_now: bool  # the start can produce at once
     may_fly: bool  # the start can put the firing in flight
     short: bool  # every delay drawn is below CAL_BUCKETS (the calendar, never the heap)
+
+
+def _merged(bits: list[CBit]) -> tuple[CBit, ...]:
+    """Inline bits of one bitmap word as one mask (parameters stay apart)."""
+    if any(b.shaped for b in bits):
+        return tuple(bits)
+    words: dict[str, list[CBit]] = {}
+    for b in bits:
+        words.setdefault(b.word, []).append(b)
+    out = []
+    for word, group in words.items():
+        mask = 0
+        for b in group:
+            mask |= int(b.mask.rstrip("U"), 16)
+        names = ", ".join(b.name for b in group)
+        out.append(CBit(group[0].transition, names, word, f"0x{mask:08X}U", False))
+    return tuple(out)
+
+
+def code_weight(f: CFiring) -> int:
+    """A measure of the size of ``f``'s code: changes, re-checks and their tests."""
+    n = 0
+    for ch in (*f.consume, *f.promise, *f.produce_now, *f.produce_end):
+        n += 2
+        for r in ch.rechecks:
+            n += 1 + (r.cond.count("&&") + r.cond.count("||") + 1 if r.cond else 0)
+    return n
 
 
 class _Values:
@@ -176,7 +228,7 @@ class _Conditions:
         r = self.rank[u.index]
         word = vals("word", u.index, r >> 5, f"{r >> 5}U")
         mask = vals("mask", u.index, 1 << (r & 31), f"0x{1 << (r & 31):08X}U")
-        return CBit(-1 if vals.shaped else u.index, vals.comment(u.name), word, mask)
+        return CBit(-1 if vals.shaped else u.index, vals.comment(u.name), word, mask, vals.shaped)
 
     def needs(self, t: Transition) -> dict[int, int]:
         """Place -> tokens ``t`` needs there (pre and read arcs together)."""

@@ -27,7 +27,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from pnl.compiler.c_fire import CFiring, firings
+from pnl.compiler.c_fire import CFiring, code_weight, firings
 from pnl.compiler.c_text import c_double, c_ident, c_string, comment_text, where
 from pnl.diagnostics import Diagnostics
 from pnl.ir import HostRole, Net, Timing, TimingKind
@@ -40,6 +40,9 @@ FIRING_CODES = ("auto", "inline", "shaped", "tables")
 INLINE_MAX_TRANSITIONS = 64
 # ... above, one function a shape while there are at most this many, else the table walk.
 SHAPED_MAX_FUNCTIONS = 64
+# ... and either only while the code stays this small (c_fire.code_weight: Robot 3, 63
+# transitions, weighs 1840; a reader/writer mutex of 10 + 10, 40 transitions, 15570).
+MAX_CODE_WEIGHT = 4000
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _C_KEYWORDS = frozenset(
     """auto break case char const continue default do double else enum extern float for goto
@@ -378,8 +381,9 @@ def _firing_code(
         for t in transitions
         if t.action
     }
-    if code == "inline" or (code == "auto" and nt <= INLINE_MAX_TRANSITIONS):
-        fs = firings(net, token_type, token_max, rank, actions=actions)
+    fs = firings(net, token_type, token_max, rank, actions=actions)
+    small = nt <= INLINE_MAX_TRANSITIONS and sum(code_weight(f) for f, _ in fs) <= MAX_CODE_WEIGHT
+    if code == "inline" or (code == "auto" and small):
         return "inline", _Fire(
             tuple(CFireFunction(str(i), f) for i, (f, _) in enumerate(fs)),
             tuple(str(i) for i in range(nt)),
@@ -389,7 +393,8 @@ def _firing_code(
     shapes: dict[CFiring, int] = {}
     for f, _ in fs:
         shapes.setdefault(f, len(shapes))
-    if code == "auto" and len(shapes) > SHAPED_MAX_FUNCTIONS:
+    big = sum(code_weight(f) for f in shapes) > MAX_CODE_WEIGHT
+    if code == "auto" and (len(shapes) > SHAPED_MAX_FUNCTIONS or big):
         return "tables", _Fire()
     start = [0]
     params: list[int] = []
@@ -425,7 +430,8 @@ def build_view(
     for all transitions of one shape), ``tables`` (one copy of the firing code
     walking the arc tables: code size independent of the net) or ``auto``: inline
     up to :data:`INLINE_MAX_TRANSITIONS` transitions, else shaped up to
-    :data:`SHAPED_MAX_FUNCTIONS` shapes, else tables.
+    :data:`SHAPED_MAX_FUNCTIONS` shapes, either only while the code weighs at most
+    :data:`MAX_CODE_WEIGHT`, else tables.
     Raises :class:`~pnl.diagnostics.PnlError` when the net cannot be expressed.
     """
     diags = Diagnostics()

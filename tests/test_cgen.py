@@ -292,6 +292,26 @@ def test_firing_code_choice() -> None:
         build_view(small, firing_code="fast")
 
 
+def test_auto_does_not_inline_code_that_grows_too_big() -> None:
+    """Few transitions, but each production re-checks many transitions with long tests."""
+    from pnl.compiler.c_fire import code_weight
+    from pnl.compiler.cview import MAX_CODE_WEIGHT
+
+    b = NetBuilder("heavy")
+    shared = {f"S{k}": 1 for k in range(10)}
+    for k in range(10):
+        b.place(f"S{k}", 1)
+    for i in range(15):
+        b.place(f"A{i}", 1)
+        b.transition(f"T{i}", pre={**shared, f"A{i}": 1}, post={**shared, f"A{i}": 1})
+    net = b.build()
+    inline = build_view(net, firing_code="inline")
+    assert sum(code_weight(fn.f) for fn in inline.fire_functions) > MAX_CODE_WEIGHT
+    shaped = build_view(net, firing_code="shaped")  # each its own shape: no smaller
+    assert sum(code_weight(fn.f) for fn in shaped.fire_functions) > MAX_CODE_WEIGHT
+    assert build_view(net).firing_mode == "tables"
+
+
 def test_inline_rechecks_go_one_way_where_they_can() -> None:
     """After a consumption a pre-arc dependent is only disabled (one comparison); after a
     production it is only enabled, by the full check; a pre and an inhibitor arc on one

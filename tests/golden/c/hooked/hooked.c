@@ -539,11 +539,11 @@ static int hooked_start_1(hooked_t *s)
     s->seq++;
     /* OUT -= 2 */
     s->m[2U] = (uint16_t)(s->m[2U] - 2U);
-    if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[0U] >= 1U && (uint32_t)s->m[1U] >= 1U && (uint32_t)s->m[3U] < 1U && (uint32_t)s->m[2U] + s->pending[2U] <= 1U)) {
-        hooked_on(s, 0U, 0x00000001U); /* arm.GO */
-    }
     if ((uint32_t)s->m[2U] < 2U) {
         hooked_off(s, 0U, 0x00000002U); /* FLUSH */
+    }
+    if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[0U] >= 1U && (uint32_t)s->m[1U] >= 1U && (uint32_t)s->m[3U] < 1U && (uint32_t)s->m[2U] + s->pending[2U] <= 1U)) {
+        hooked_on(s, 0U, 0x00000001U); /* arm.GO */
     }
     s->calling = (uint8_t)1U;
     s->hooks->flush(s->hooks->user);

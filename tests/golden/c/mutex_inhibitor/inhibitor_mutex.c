@@ -326,10 +326,10 @@ static int inhibitor_mutex_start_0(inhibitor_mutex_t *s)
         return INHIBITOR_MUTEX_E_OVERFLOW;
     }
     s->m[1U] = (uint16_t)(s->m[1U] + 1U);
+    inhibitor_mutex_off(s, 0U, 0x00000002U); /* ENTER_B */
     if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[5U] < 1U)) {
         inhibitor_mutex_on(s, 0U, 0x00000001U); /* ENTER_A */
     }
-    inhibitor_mutex_off(s, 0U, 0x00000002U); /* ENTER_B */
     inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_FIRE, seq, 0U, s->now, 0U, 0U);
     return INHIBITOR_MUTEX_OK;
 }
@@ -457,11 +457,11 @@ static int inhibitor_mutex_start_5(inhibitor_mutex_t *s)
     s->seq++;
     /* critical_b -= 1 */
     s->m[5U] = (uint16_t)(s->m[5U] - 1U);
-    if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[1U] >= 1U && (uint32_t)s->m[5U] < 1U)) {
-        inhibitor_mutex_on(s, 0U, 0x00000001U); /* ENTER_A */
-    }
     if ((uint32_t)s->m[5U] < 1U) {
         inhibitor_mutex_off(s, 0U, 0x00000020U); /* LEAVE_B */
+    }
+    if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[1U] >= 1U && (uint32_t)s->m[5U] < 1U)) {
+        inhibitor_mutex_on(s, 0U, 0x00000001U); /* ENTER_A */
     }
     if ((uint32_t)s->n_inflight >= (uint32_t)INHIBITOR_MUTEX_MAX_INFLIGHT) {
         return INHIBITOR_MUTEX_E_INFLIGHT_FULL;

@@ -403,11 +403,11 @@ static int producer_consumer_start_1(producer_consumer_t *s)
     }
     /* buffer -= 3 */
     s->m[2U] = (uint16_t)(s->m[2U] - 3U);
-    if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[0U] >= 1U && (uint32_t)s->m[3U] >= 2U && (uint32_t)s->m[2U] + s->pending[2U] <= 4U)) {
-        producer_consumer_on(s, 0U, 0x00000001U); /* PRODUCE */
-    }
     if ((uint32_t)s->m[2U] < 3U) {
         producer_consumer_off(s, 0U, 0x00000002U); /* CONSUME */
+    }
+    if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[0U] >= 1U && (uint32_t)s->m[3U] >= 2U && (uint32_t)s->m[2U] + s->pending[2U] <= 4U)) {
+        producer_consumer_on(s, 0U, 0x00000001U); /* PRODUCE */
     }
     if ((uint32_t)s->n_inflight >= (uint32_t)PRODUCER_CONSUMER_MAX_INFLIGHT) {
         return PRODUCER_CONSUMER_E_INFLIGHT_FULL;
