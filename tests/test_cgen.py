@@ -343,6 +343,14 @@ def test_cli_compile_firing_code(tmp_path: Path) -> None:
         main(["compile", model, "--firing-code", "fast"])
 
 
+def test_cli_compile_reads_pnml(tmp_path: Path) -> None:
+    model = str(ROOT / "models" / "mutex_inhibitor.pnl")
+    pnml = tmp_path / "m.pnml"
+    assert main(["export", model, "-o", str(pnml)]) == 0
+    assert main(["compile", str(pnml), "-o", str(tmp_path / "c"), "--prefix", "m"]) == 0
+    assert "int m_init(m_t *net" in (tmp_path / "c" / "m.h").read_text()
+
+
 def test_cli_compile_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     model = str(ROOT / "models" / "producer_consumer.pnl")
     assert main(["compile", str(tmp_path / "nope.pnl")]) == 2

@@ -14,17 +14,14 @@ import argparse
 import sys
 from pathlib import Path
 
-import pnl
-from pnl.diagnostics import Diagnostic, PnlError
 from pnl.ir import Net
-from pnl.span import Span
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "compile", help="generate embeddable C (--target c) or the compiled IR (--target runtime)"
     )
-    p.add_argument("model", help=".pnl file")
+    p.add_argument("model", help=".pnl or .pnml file")
     p.add_argument("--net", help="the root net to use when a file has several")
     p.add_argument("--target", choices=("c", "runtime"), default="c", help="default: c")
     p.add_argument(
@@ -67,10 +64,10 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def _load(path: str, net: str | None) -> Net:
-    try:
-        return pnl.load(path, net)
-    except OSError as e:
-        raise PnlError([Diagnostic(Span(path, 0, 0, 0, 0), f"cannot read: {e.strerror}")]) from e
+    """A ``.pnml`` file through the PNML reader, anything else through the front end."""
+    from pnl.commands.verify import load_model
+
+    return load_model(path, net)
 
 
 def run(args: argparse.Namespace) -> int:
