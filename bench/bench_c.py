@@ -10,8 +10,13 @@
 3. The Fig. 8 sweep (3 lists x (Robot 1, Robot 2, Robot 3 with SD 0..7)): the C host
    ``runtime/c/robot_host.c`` against ``pnl.runtime.robot.run_robot``.
 
-    python bench/bench_c.py            # all parts (about a minute)
-    python bench/bench_c.py --quick    # smaller sizes, no Fig. 8 in Python
+    python bench/bench_c.py                 # all parts (about two minutes)
+    python bench/bench_c.py --quick         # smaller sizes, no Fig. 8 in Python
+    python bench/bench_c.py --instructions  # instructions per firing (valgrind), repeatable
+
+``--instructions`` counts with callgrind instead of timing: the difference between runs
+of 200000 and 100000 firings, divided by 100000, so start-up costs drop out.  Unlike
+times, the counts do not depend on the load of a shared machine.
 """
 
 from __future__ import annotations
@@ -126,6 +131,43 @@ def rates(  # type: ignore[no-untyped-def]
         )
 
 
+def _instructions(exe: Path, firings: int, policy: str) -> int:
+    """Instructions of one run of a bench program under callgrind."""
+    res = subprocess.run(
+        [
+            "valgrind",
+            "--tool=callgrind",
+            "--callgrind-out-file=/dev/null",
+            str(exe),
+            str(firings),
+            policy,
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    for line in res.stderr.splitlines():
+        if "refs:" in line:
+            return int(line.split("refs:")[1].strip().replace(",", ""))
+    raise RuntimeError(f"no instruction count in: {res.stderr[-500:]}")
+
+
+def instructions(net, label: str, tmp: Path, policy: str, codes: tuple[str, ...]) -> None:  # type: ignore[no-untyped-def]
+    """Instructions per firing of the generated C under each firing code of ``codes``."""
+    from pnl.compiler.cgen import generate_c
+    from pnl.compiler.cview import build_view
+
+    cells = []
+    for code in codes:
+        d = tmp / f"n{len(list(tmp.iterdir()))}"
+        exe = compile_c(
+            generate_c(net, prefix="bench", max_inflight=4096, firing_code=code), BENCH_MAIN, d, []
+        )
+        per = (_instructions(exe, 200_000, policy) - _instructions(exe, 100_000, policy)) / 100_000
+        cells.append(f"{build_view(net, firing_code=code).firing_mode} {per:6.1f}")
+    print(f"{label:<34} | instructions per firing: " + " | ".join(cells))
+
+
 def bench_fig8(tmp: Path, python_too: bool) -> None:
     import pnl
     from pnl.compiler.cgen import generate_c
@@ -163,12 +205,26 @@ def bench_fig8(tmp: Path, python_too: bool) -> None:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--instructions", action="store_true", help="count with valgrind instead")
     args = ap.parse_args()
     if shutil.which("gcc") is None:
         print("gcc is not installed", file=sys.stderr)
         return 2
+    if args.instructions and shutil.which("valgrind") is None:
+        print("valgrind is not installed", file=sys.stderr)
+        return 2
     with tempfile.TemporaryDirectory(prefix="pnl-bench-c-") as d:
         tmp = Path(d)
+        if args.instructions:
+            import pnl
+
+            every = ("inline", "shaped", "tables")
+            for n in (10, 64, 1000):
+                instructions(ring(n, 10), f"ring {n} places, 10 tokens", tmp, "order", every)
+            for name in ("producer_consumer", "mutex_inhibitor"):
+                net = pnl.load(str(ROOT / "models" / f"{name}.pnl"))
+                instructions(net, f"{name} (random)", tmp, "random", every)
+            return 0
         sizes = (10, 64, 100, 1000) if args.quick else (10, 64, 100, 1000, 10000)
         c_n = 2_000_000 if args.quick else 20_000_000
         py_n = 100_000 if args.quick else 300_000
