@@ -48,11 +48,15 @@ def _compile_obj(cc: str, src: Path, obj: Path, flags: list[str]) -> None:
     assert res.returncode == 0, res.stderr
 
 
+CODES = ["inline", "shaped", "tables"]
+
+
+@pytest.mark.parametrize("code", CODES)
 @pytest.mark.parametrize("rel", NETS)
 @pytest.mark.parametrize("cc", ["gcc", "clang"])
-def test_warning_free_at_O0_and_O2(rel: str, cc: str, tmp_path: Path) -> None:
+def test_warning_free_at_O0_and_O2(rel: str, cc: str, code: str, tmp_path: Path) -> None:
     need(cc)
-    files = generate_c(_net(rel))
+    files = generate_c(_net(rel), firing_code=code)
     d = _write(files, tmp_path)
     src = next(d / n for n in files if n.endswith(".c"))
     for opt in ("-O0", "-O2"):
@@ -87,12 +91,13 @@ def test_header_compiles_as_cpp(rel: str, tmp_path: Path) -> None:
     assert res.returncode == 0, res.stderr
 
 
+@pytest.mark.parametrize("code", CODES)
 @pytest.mark.parametrize("rel", NETS)
-def test_no_heap_and_no_writable_globals(rel: str, tmp_path: Path) -> None:
+def test_no_heap_and_no_writable_globals(rel: str, code: str, tmp_path: Path) -> None:
     need("gcc")
     need("nm")
     need("size")
-    files = generate_c(_net(rel))
+    files = generate_c(_net(rel), firing_code=code)
     d = _write(files, tmp_path)
     src = next(d / n for n in files if n.endswith(".c"))
     obj = tmp_path / "net.o"
@@ -120,9 +125,10 @@ SANITIZE = (
 
 
 @pytest.mark.parametrize("rel", ["models/producer_consumer.pnl", "models/mutex_inhibitor.pnl"])
-def test_sanitizers_clean_over_a_long_random_run(rel: str) -> None:
+@pytest.mark.parametrize("code", CODES)
+def test_sanitizers_clean_over_a_long_random_run(rel: str, code: str) -> None:
     need("gcc")
-    exe = c_program(_net(rel), flags=SANITIZE)
+    exe = c_program(_net(rel), flags=SANITIZE, firing_code=code)
     lines = run_c(exe, seed=11, policy="random", until=10**9, max_firings=150_000)
     assert lines[-1].endswith('"reason":"max_firings","firings":150000}'), lines[-3:]
 
@@ -148,10 +154,11 @@ def test_sanitizers_clean_on_the_robot_host() -> None:
     assert '"completed": true' in res.stdout
 
 
+@pytest.mark.parametrize("code", CODES)
 @pytest.mark.parametrize("rel", NETS)
-def test_cppcheck_clean(rel: str, tmp_path: Path) -> None:
+def test_cppcheck_clean(rel: str, code: str, tmp_path: Path) -> None:
     need("cppcheck")
-    files = generate_c(_net(rel))
+    files = generate_c(_net(rel), firing_code=code)
     d = _write(files, tmp_path)
     src = next(d / n for n in files if n.endswith(".c"))
     res = subprocess.run(

@@ -285,7 +285,7 @@ def test_firing_code_choice() -> None:
     c_shaped = generate_c(small, firing_code="shaped")["chain.c"]
     c_tables = generate_c(small, firing_code="tables")["chain.c"]
     assert "static int chain_start_0(chain_t *s)" in c_inline
-    assert "static int chain_start_s0(chain_t *s, const uint32_t *P)" in c_shaped
+    assert "static int chain_start_s0(chain_t *s, const uint32_t *restrict P)" in c_shaped
     assert "chain_start_s2" not in c_shaped and "chain_params[" in c_shaped
     assert "chain_start_0" not in c_tables and "chain_post_start" in c_tables
     with pytest.raises(pnl.PnlError, match="firing code 'fast'"):

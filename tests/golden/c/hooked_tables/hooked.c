@@ -150,13 +150,14 @@ static inline unsigned hooked_ctz(uint32_t x)
 #endif
 }
 
-static inline void hooked_emit(hooked_t *s, hooked_event_kind_t kind, uint32_t seq,
-    uint32_t t, hooked_tick_t finish, uint32_t place, uint32_t tokens)
+/* The trace call, out of line: the firing code keeps no stack frame for it. */
+#if defined(__GNUC__) || defined(__clang__)
+__attribute__((noinline))
+#endif
+static void hooked_emit_call(hooked_t *s, hooked_event_kind_t kind,
+    uint32_t seq, uint32_t t, hooked_tick_t finish, uint32_t place, uint32_t tokens)
 {
     hooked_event_t ev;
-    if (s->hooks == NULL || s->hooks->trace == NULL) {
-        return;
-    }
     ev.kind = kind;
     ev.time = s->now;
     ev.seq = seq;
@@ -165,6 +166,14 @@ static inline void hooked_emit(hooked_t *s, hooked_event_kind_t kind, uint32_t s
     ev.place = (hooked_place_t)place;
     ev.tokens = tokens;
     s->hooks->trace(s->hooks->user, &ev);
+}
+
+static inline void hooked_emit(hooked_t *s, hooked_event_kind_t kind, uint32_t seq,
+    uint32_t t, hooked_tick_t finish, uint32_t place, uint32_t tokens)
+{
+    if (s->hooks != NULL && s->hooks->trace != NULL) {
+        hooked_emit_call(s, kind, seq, t, finish, place, tokens);
+    }
 }
 
 /* ------------------------------------------------------------------ enabling */
@@ -554,9 +563,7 @@ static int hooked_start(hooked_t *s, uint32_t t)
         if (d < HOOKED_CAL_BUCKETS) {
             hooked_cal_push(s, e.finish, seq, t);
         } else {
-            e.seq = seq;
-            e.transition = (uint8_t)t;
-            hooked_heap_push(s, e);
+            hooked_heap_push_new(s, e.finish, seq, t);
         }
         hooked_emit(s, HOOKED_EV_START, seq, t, e.finish, 0U, 0U);
     }

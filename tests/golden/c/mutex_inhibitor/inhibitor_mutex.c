@@ -119,13 +119,14 @@ static inline unsigned inhibitor_mutex_ctz(uint32_t x)
 #endif
 }
 
-static inline void inhibitor_mutex_emit(inhibitor_mutex_t *s, inhibitor_mutex_event_kind_t kind, uint32_t seq,
-    uint32_t t, inhibitor_mutex_tick_t finish, uint32_t place, uint32_t tokens)
+/* The trace call, out of line: the firing code keeps no stack frame for it. */
+#if defined(__GNUC__) || defined(__clang__)
+__attribute__((noinline))
+#endif
+static void inhibitor_mutex_emit_call(inhibitor_mutex_t *s, inhibitor_mutex_event_kind_t kind,
+    uint32_t seq, uint32_t t, inhibitor_mutex_tick_t finish, uint32_t place, uint32_t tokens)
 {
     inhibitor_mutex_event_t ev;
-    if (s->hooks == NULL || s->hooks->trace == NULL) {
-        return;
-    }
     ev.kind = kind;
     ev.time = s->now;
     ev.seq = seq;
@@ -134,6 +135,14 @@ static inline void inhibitor_mutex_emit(inhibitor_mutex_t *s, inhibitor_mutex_ev
     ev.place = (inhibitor_mutex_place_t)place;
     ev.tokens = tokens;
     s->hooks->trace(s->hooks->user, &ev);
+}
+
+static inline void inhibitor_mutex_emit(inhibitor_mutex_t *s, inhibitor_mutex_event_kind_t kind, uint32_t seq,
+    uint32_t t, inhibitor_mutex_tick_t finish, uint32_t place, uint32_t tokens)
+{
+    if (s->hooks != NULL && s->hooks->trace != NULL) {
+        inhibitor_mutex_emit_call(s, kind, seq, t, finish, place, tokens);
+    }
 }
 
 /* ------------------------------------------------------------------ enabling */

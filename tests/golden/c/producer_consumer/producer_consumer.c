@@ -118,13 +118,14 @@ static inline unsigned producer_consumer_ctz(uint32_t x)
 #endif
 }
 
-static inline void producer_consumer_emit(producer_consumer_t *s, producer_consumer_event_kind_t kind, uint32_t seq,
-    uint32_t t, producer_consumer_tick_t finish, uint32_t place, uint32_t tokens)
+/* The trace call, out of line: the firing code keeps no stack frame for it. */
+#if defined(__GNUC__) || defined(__clang__)
+__attribute__((noinline))
+#endif
+static void producer_consumer_emit_call(producer_consumer_t *s, producer_consumer_event_kind_t kind,
+    uint32_t seq, uint32_t t, producer_consumer_tick_t finish, uint32_t place, uint32_t tokens)
 {
     producer_consumer_event_t ev;
-    if (s->hooks == NULL || s->hooks->trace == NULL) {
-        return;
-    }
     ev.kind = kind;
     ev.time = s->now;
     ev.seq = seq;
@@ -133,6 +134,14 @@ static inline void producer_consumer_emit(producer_consumer_t *s, producer_consu
     ev.place = (producer_consumer_place_t)place;
     ev.tokens = tokens;
     s->hooks->trace(s->hooks->user, &ev);
+}
+
+static inline void producer_consumer_emit(producer_consumer_t *s, producer_consumer_event_kind_t kind, uint32_t seq,
+    uint32_t t, producer_consumer_tick_t finish, uint32_t place, uint32_t tokens)
+{
+    if (s->hooks != NULL && s->hooks->trace != NULL) {
+        producer_consumer_emit_call(s, kind, seq, t, finish, place, tokens);
+    }
 }
 
 /* ------------------------------------------------------------------ enabling */
