@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -30,6 +31,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+REPEAT = 3  # rounds of each measurement (the median is printed, the range beside it)
 
 BENCH_MAIN = r"""
 #include <stdio.h>
@@ -101,33 +103,42 @@ def rates(  # type: ignore[no-untyped-def]
     tmp: Path,
     policy: str,
     codes: tuple[str, ...] = ("auto",),
+    repeat: int = REPEAT,
 ) -> None:
     """Firings per second of the interpreter and of the generated C (each firing code of
-    ``codes``, run right after the interpreter), one line each."""
+    ``codes``), ``repeat`` rounds of the interpreter then each C program right after it;
+    one line a code: the medians and the range of the per-round ratios."""
     from pnl.compiler.cgen import generate_c
     from pnl.compiler.cview import build_view
     from pnl.runtime.simulator import Simulator
 
-    sim = Simulator(net, policy=policy, seed=1)
-    t0 = time.perf_counter()
-    res = sim.run(max_firings=py_firings)
-    py_secs = time.perf_counter() - t0
-    py_rate = res.firings / max(py_secs, 1e-9)
+    exes = []
     for code in codes:
         d = tmp / f"n{len(list(tmp.iterdir()))}"
         files = generate_c(net, prefix="bench", max_inflight=4096, firing_code=code)
-        exe = compile_c(files, BENCH_MAIN, d, [])
+        exes.append(compile_c(files, BENCH_MAIN, d, []))
+    py_ns: list[float] = []
+    c_ns: list[list[float]] = [[] for _ in codes]
+    for _ in range(repeat):
+        sim = Simulator(net, policy=policy, seed=1)
+        t0 = time.perf_counter()
+        res = sim.run(max_firings=py_firings)
+        py_ns.append((time.perf_counter() - t0) * 1e9 / max(res.firings, 1))
+        for k, exe in enumerate(exes):
+            out = subprocess.run(
+                [str(exe), str(c_firings), policy], capture_output=True, text=True, check=True
+            )
+            fired, secs = out.stdout.split()
+            c_ns[k].append(max(float(secs), 1e-9) * 1e9 / max(int(fired), 1))
+    for k, code in enumerate(codes):
         mode = build_view(net, firing_code=code).firing_mode
-        out = subprocess.run(
-            [str(exe), str(c_firings), policy], capture_output=True, text=True, check=True
-        )
-        fired, secs = out.stdout.split()
-        c_rate = int(fired) / max(float(secs), 1e-9)
+        ratios = sorted(p / c for p, c in zip(py_ns, c_ns[k], strict=True))
         name = f"{label} [{mode if code != 'auto' else 'auto: ' + mode}]"
         print(
-            f"{name:<46} | C {c_rate / 1e6:6.2f} M firings/s ({1e9 / c_rate:6.1f} ns) "
-            f"| interpreter {py_rate / 1e3:7.1f} k/s ({1e6 / py_rate:5.2f} us) "
-            f"| C/interpreter {c_rate / py_rate:5.0f}x"
+            f"{name:<46} | C {statistics.median(c_ns[k]):6.1f} ns "
+            f"| interpreter {statistics.median(py_ns) / 1e3:5.2f} us "
+            f"| C/interpreter {statistics.median(ratios):5.0f}x "
+            f"({ratios[0]:.0f}-{ratios[-1]:.0f}x over {repeat} rounds)"
         )
 
 
