@@ -2,10 +2,11 @@
  *
  * The timed semantics of docs/runtime.md, section 2.  Enabling is incremental: when the
  * marking (or the pending tokens of a capacity place) of a place changes, only the
- * transitions listed for that place in inhibitor_mutex_dep_* are re-checked, so
- * the cost of a firing grows with the transitions it affects, not with the net.  The
- * enabled transitions sit in a two-level bitmap ordered by rank (priority, then declared
- * order), so the first candidate is found with a few count-trailing-zeros.
+ * transitions that depend on that place are re-checked, so the cost of a firing grows
+ * with the transitions it affects, not with the net.  Firing code: inline
+ * (docs/c.md, "Firing code").  The enabled transitions sit in a two-level bitmap ordered
+ * by rank (priority, then declared order), so the first candidate is found with a few
+ * count-trailing-zeros.
  */
 #include "inhibitor_mutex.h"
 #include "pnl_prng.h"
