@@ -38,8 +38,8 @@ that still fits in the instruction cache.  Weights stay constants (structure).
 >>> [(r.how, r.bit.transition) for r in f[0].produce_now[0].rechecks]
 [('enable', 1)]
 >>> g, params = firings(b.build(), "uint8_t", 255, {0: 0, 1: 1}, shaped=True)[0]
->>> g.consume[0].rechecks[0].cond, params  # index, A, T's word and mask, B, U's
-('(uint32_t)s->m[P[1]] < 1U', (0, 0, 0, 1, 1, 0, 2))
+>>> g.consume[0].rechecks[0].cond, params  # index, A, T's word and mask, U's, B
+('(uint32_t)s->m[P[1]] < 1U', (0, 0, 0, 1, 0, 2, 1))
 """
 
 from __future__ import annotations
@@ -321,14 +321,16 @@ def _rechecks(
             continue
         ways = {d for d, _ in eff}
         conds = [cond for _, cond in eff]
-        full = c.enabled_expr(vals, u, has)
         bit = c.bit(vals, u)
         if ways == {"disable"}:
             if "true" in conds:
                 out.append(CRecheck("off", bit, ""))
             else:
                 out.append(CRecheck("disable", bit, " || ".join(conds)))
-        elif full == "false":
+            continue
+        # only now: the full test (and, shaped, the parameters it reads)
+        full = c.enabled_expr(vals, u, has)
+        if full == "false":
             out.append(CRecheck("off", bit, ""))
         elif full == "true":  # enabled now for sure (setting a set bit is harmless)
             out.append(CRecheck("on", bit, ""))

@@ -381,9 +381,10 @@ def _firing_code(
         for t in transitions
         if t.action
     }
-    fs = firings(net, token_type, token_max, rank, actions=actions)
-    small = nt <= INLINE_MAX_TRANSITIONS and sum(code_weight(f) for f, _ in fs) <= MAX_CODE_WEIGHT
-    if code == "inline" or (code == "auto" and small):
+    fs: tuple[tuple[CFiring, tuple[int, ...]], ...] = ()
+    if code == "inline" or (code == "auto" and nt <= INLINE_MAX_TRANSITIONS):
+        fs = firings(net, token_type, token_max, rank, actions=actions)
+    if code == "inline" or (fs and sum(code_weight(f) for f, _ in fs) <= MAX_CODE_WEIGHT):
         return "inline", _Fire(
             tuple(CFireFunction(str(i), f) for i, (f, _) in enumerate(fs)),
             tuple(str(i) for i in range(nt)),
