@@ -121,6 +121,7 @@ class CFiring:
     """The code of one transition (hashable: equal firings are one shape)."""
 
     index: str  # C text of the transition index
+    key: str  # C text of its rank: what select returns and the firings in flight hold
     comment: str
     consume: tuple[CChange, ...]
     promise: tuple[CChange, ...]  # pending[] += w at a timed start (capacity places)
@@ -378,10 +379,13 @@ def firing(
         delay, may_now, may_fly = "uniform", tm.low == 0, tm.high > 0
         short = tm.high < CAL_BUCKETS
     index = vals("index", t.index, t.index, f"{t.index}U")
+    r = c.rank[t.index]
+    key = index if r == t.index else vals("key", t.index, r, f"{r}U")
     capacity_post = tuple((p, w) for p, w in t.post if net.places[p].capacity is not None)
     fixed = tm.delay if kind is TimingKind.FIXED else 0
     f = CFiring(
         index=index,
+        key=key,
         comment=vals.comment(f"{t.name} ({where(t.origin)}): {t.timing}, priority {t.priority}"),
         consume=_changes(c, vals, deps, t.pre, _CONSUME),
         promise=_changes(c, vals, deps, capacity_post, _PROMISE) if may_fly else (),

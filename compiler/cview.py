@@ -229,9 +229,10 @@ class CView:
     any_inhibit: bool
     firing_mode: str  # "inline" | "shaped" | "tables" (see build_view)
     fire_functions: tuple[CFireFunction, ...]  # inline / shaped: the firing functions
-    fire_of: tuple[str, ...]  # transition -> its function's name suffix
-    fire_may_fly: tuple[bool, ...]  # transition -> it has an end function
-    param_start: tuple[int, ...]  # shaped: transition t's parameters start here in params
+    fire_of: tuple[str, ...]  # by rank: the transition's function's name suffix
+    fire_may_fly: tuple[bool, ...]  # by rank: the transition has an end function
+    param_start: tuple[int, ...]  # shaped, by rank: where the parameters start in params
+    param_stride: int  # shaped: every block is this long (0: see param_start)
     params: tuple[int, ...]
     param_ix_type: str
 
@@ -357,11 +358,14 @@ class CFireFunction:
 
 @dataclass(frozen=True, slots=True)
 class _Fire:
+    """The firing functions; the rest by rank (the order select and the calendar use)."""
+
     functions: tuple[CFireFunction, ...] = ()
     of: tuple[str, ...] = ()
     may_fly: tuple[bool, ...] = ()
     param_start: tuple[int, ...] = ()
     params: tuple[int, ...] = ()
+    param_stride: int = 0  # every block has this length (0: they differ, use param_start)
 
 
 def _firing_code(
@@ -384,11 +388,12 @@ def _firing_code(
     fs: tuple[tuple[CFiring, tuple[int, ...]], ...] = ()
     if code == "inline" or (code == "auto" and nt <= INLINE_MAX_TRANSITIONS):
         fs = firings(net, token_type, token_max, rank, actions=actions)
+    by_rank = sorted(range(nt), key=lambda i: rank[i])
     if code == "inline" or (fs and sum(code_weight(f) for f, _ in fs) <= MAX_CODE_WEIGHT):
         return "inline", _Fire(
             tuple(CFireFunction(str(i), f) for i, (f, _) in enumerate(fs)),
-            tuple(str(i) for i in range(nt)),
-            tuple(f.may_fly for f, _ in fs),
+            tuple(str(i) for i in by_rank),
+            tuple(fs[i][0].may_fly for i in by_rank),
         )
     fs = firings(net, token_type, token_max, rank, shaped=True, actions=actions)
     shapes: dict[CFiring, int] = {}
@@ -399,15 +404,17 @@ def _firing_code(
         return "tables", _Fire()
     start = [0]
     params: list[int] = []
-    for _, ps in fs:
-        params.extend(ps)
+    for i in by_rank:
+        params.extend(fs[i][1])
         start.append(len(params))
+    lengths = {len(ps) for _, ps in fs}
     return "shaped", _Fire(
         tuple(CFireFunction(f"s{k}", f) for f, k in shapes.items()),
-        tuple(f"s{shapes[f]}" for f, _ in fs),
-        tuple(f.may_fly for f, _ in fs),
+        tuple(f"s{shapes[fs[i][0]]}" for i in by_rank),
+        tuple(fs[i][0].may_fly for i in by_rank),
         tuple(start),
         tuple(params),
+        lengths.pop() if len(lengths) == 1 else 0,
     )
 
 
@@ -642,6 +649,7 @@ def build_view(
         fire_of=fire.of,
         fire_may_fly=fire.may_fly,
         param_start=_padded(fire.param_start),
+        param_stride=fire.param_stride,
         params=_padded(fire.params),
         param_ix_type=uint_type(max(len(fire.params), 1)),
     )

@@ -161,6 +161,30 @@ def test_a_place_with_many_dependents_matches(code: str) -> None:
             )
 
 
+@pytest.mark.parametrize("code", ["inline", "shaped", "tables"])
+def test_ranks_that_differ_from_indices_match(code: str) -> None:
+    """Priorities reorder the enabled bitmap: select returns ranks and the firings in flight
+    hold them; ties of one priority (policy random) draw among several ranks."""
+    b = NetBuilder("ranked")
+    n = 12
+    for i in range(n):
+        b.place(f"P{i}", 2 if i % 3 == 0 else 0)
+    for i in range(n):
+        b.transition(
+            f"T{i}",
+            pre={f"P{i}": 1},
+            post={f"P{(i + 1) % n}": 1},
+            timing=Timing(TimingKind.FIXED, delay=1 + i % 3),
+            priority=(n - i) % 4,
+        )
+        b.transition(f"J{i}", pre={f"P{i}": 1}, post={f"P{(i + 5) % n}": 1}, priority=i % 2)
+    net = b.build()
+    exe = c_program(net, firing_code=code)
+    for seed in range(3):
+        for policy in ("order", "random"):
+            assert_same(run_py(net, seed, policy, 3000, 300), run_c(exe, seed, policy, 3000, 300))
+
+
 def test_zeno_reported_alike() -> None:
     b = NetBuilder("zeno")
     b.place("A", initial=1)

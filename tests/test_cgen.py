@@ -292,6 +292,37 @@ def test_firing_code_choice() -> None:
         build_view(small, firing_code="fast")
 
 
+def test_shaped_parameters_are_laid_out_by_rank() -> None:
+    """select returns a rank and the firings in flight hold it, so the function tables and
+    the parameter blocks are in rank order; blocks of one length are found by arithmetic."""
+    b = NetBuilder("ring")
+    n = 6
+    for i in range(n):
+        b.place(f"P{i}", 1 if i % 2 == 0 else 0)
+    for i in range(n):  # priority i: rank n - 1 - i
+        b.transition(
+            f"T{i}",
+            pre={f"P{i}": 1},
+            post={f"P{(i + 1) % n}": 1},
+            timing=Timing(TimingKind.FIXED, delay=2),
+            priority=i,
+        )
+    v = build_view(b.build(), firing_code="shaped")
+    assert v.by_rank[:n] == tuple(range(n - 1, -1, -1))
+    stride = v.param_stride
+    assert stride > 0 and len(v.params) == n * stride
+    # P[0] is the transition's index, and the rank (its key) is a parameter of its own
+    assert [v.params[r * stride] for r in range(n)] == list(v.by_rank[:n])
+    for r in range(n):
+        assert r in v.params[r * stride + 1 : (r + 1) * stride]
+    c = generate_c(b.build(), firing_code="shaped")["ring.c"]
+    assert f"(&ring_params[(r) * {stride}U])" in c and "ring_param_start[" not in c
+    # two shapes with blocks of different lengths: the blocks are found through a table
+    chain = build_view(_chain(4), firing_code="shaped")
+    assert chain.param_stride == 0 and len(chain.param_start) == 5
+    assert "chain_param_start[r]" in generate_c(_chain(4), firing_code="shaped")["chain.c"]
+
+
 def test_auto_does_not_inline_code_that_grows_too_big() -> None:
     """Few transitions, but each production re-checks many transitions with long tests."""
     from pnl.compiler.c_fire import code_weight

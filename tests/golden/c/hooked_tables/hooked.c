@@ -262,7 +262,7 @@ static bool hooked_guard(hooked_t *s, uint32_t t)
     return ok;
 }
 
-/* The chosen candidate, or NO_TRANSITION.  Policy ORDER: the first candidate by rank.
+/* The rank of the chosen candidate, or NO_TRANSITION.  Policy ORDER: the first candidate by rank.
  * Policy RANDOM: among the candidates of the highest priority, one draw if several. */
 static uint32_t hooked_select(hooked_t *s)
 {
@@ -274,22 +274,21 @@ static uint32_t hooked_select(hooked_t *s)
         {
             {
                 const uint32_t r = hooked_ctz(bits);
-                const uint32_t t = hooked_by_rank[r];
                 bits &= bits - 1U;
                 if (n_tied > 0U && hooked_prio_by_rank[r] != top) {
                     done = true;
                     break;
                 }
-                if (!hooked_guard(s, t)) {
+                if (!hooked_guard(s, hooked_by_rank[r])) {
                     continue;
                 }
                 if (s->policy == (uint8_t)HOOKED_POLICY_ORDER) {
-                    return t;
+                    return r;
                 }
                 if (n_tied == 0U) {
                     top = hooked_prio_by_rank[r];
                 }
-                s->tied[n_tied] = (uint8_t)t;
+                s->tied[n_tied] = (uint8_t)r;
                 n_tied++;
 
             }
@@ -371,12 +370,12 @@ static inline hooked_inflight_t hooked_heap_pop(hooked_t *s)
     return top;
 }
 
-static inline void hooked_heap_push_new(hooked_t *s, uint32_t finish, uint32_t seq, uint32_t t)
+static inline void hooked_heap_push_new(hooked_t *s, uint32_t finish, uint32_t seq, uint32_t r)
 {
     hooked_inflight_t e;
     e.finish = finish;
     e.seq = seq;
-    e.transition = (uint8_t)t;
+    e.rank = (uint8_t)r;
     hooked_heap_push(s, e);
 }
 
@@ -389,7 +388,7 @@ static inline void hooked_heap_push_new(hooked_t *s, uint32_t finish, uint32_t s
  * firing is the earlier (finish, seq) of the due bucket's head and the heap's top. */
 #define HOOKED_SLOT_NONE 0xFFFFFFFFU
 
-static inline void hooked_cal_push(hooked_t *s, uint32_t finish, uint32_t seq, uint32_t t)
+static inline void hooked_cal_push(hooked_t *s, uint32_t finish, uint32_t seq, uint32_t r)
 {
     const uint32_t k = s->cal_free;
     const uint32_t b = finish & (HOOKED_CAL_BUCKETS - 1U);
@@ -397,7 +396,7 @@ static inline void hooked_cal_push(hooked_t *s, uint32_t finish, uint32_t seq, u
     hooked_slot_t *const e = &s->slots[k];
     s->cal_free = e->next;
     e->seq = seq;
-    e->transition = (uint8_t)t;
+    e->rank = (uint8_t)r;
     /* the last entry of a bucket is its tail: its `next` is not read */
     if ((s->cal_bits & bit) != 0U) {
         s->slots[s->cal_tail[b]].next = k;
@@ -439,7 +438,7 @@ static inline void hooked_cal_pop(hooked_t *s, uint32_t b, uint32_t now,
     hooked_slot_t *const e = &s->slots[k];
     r->finish = now;
     r->seq = e->seq;
-    r->transition = e->transition;
+    r->rank = e->rank;
     if (k == s->cal_tail[b]) {
         s->cal_bits &= ~(1U << b);
     } else {
@@ -525,8 +524,9 @@ static int hooked_draw(hooked_t *s, uint32_t t, uint32_t *d)
     return HOOKED_OK;
 }
 
-static int hooked_start(hooked_t *s, uint32_t t)
+static int hooked_start(hooked_t *s, uint32_t r)
 {
+    const uint32_t t = hooked_by_rank[r];
     uint32_t i, d = 0U;
     uint32_t seq = s->seq;
     int rc;
@@ -562,18 +562,19 @@ static int hooked_start(hooked_t *s, uint32_t t)
         e.finish = s->now + d;
         s->n_inflight++;
         if (d < HOOKED_CAL_BUCKETS) {
-            hooked_cal_push(s, e.finish, seq, t);
+            hooked_cal_push(s, e.finish, seq, r);
         } else {
-            hooked_heap_push_new(s, e.finish, seq, t);
+            hooked_heap_push_new(s, e.finish, seq, r);
         }
         hooked_emit(s, HOOKED_EV_START, seq, t, e.finish, 0U, 0U);
     }
     return HOOKED_OK;
 }
 
-/* The end of a firing of t in flight: the promised tokens arrive. */
-static int hooked_end(hooked_t *s, uint32_t t)
+/* The end of a firing in flight of the transition of rank r: the promised tokens arrive. */
+static int hooked_end(hooked_t *s, uint32_t r)
 {
+    const uint32_t t = hooked_by_rank[r];
     uint32_t i;
     for (i = hooked_post_start[t]; i < hooked_post_start[t + 1U]; i++) {
         const uint32_t p = hooked_post_place[i];
@@ -592,28 +593,28 @@ static int32_t hooked_instant(hooked_t *s, uint32_t limit)
     const uint32_t now = s->now;
     hooked_inflight_t e;
     while (hooked_pop_due(s, now, &e)) {
-        const int rc = hooked_end(s, e.transition);
+        const int rc = hooked_end(s, e.rank);
         if (rc != HOOKED_OK) {
             return rc;
         }
-        hooked_emit(s, HOOKED_EV_END, e.seq, e.transition, e.finish, 0U, 0U);
+        hooked_emit(s, HOOKED_EV_END, e.seq, hooked_by_rank[e.rank], e.finish, 0U, 0U);
     }
     for (;;) {
         for (;;) {
-            uint32_t t;
+            uint32_t r;
             int rc;
             if ((uint32_t)n >= limit) {
                 return n;
             }
-            t = hooked_select(s);
-            if (t == HOOKED_NO_TRANSITION) {
+            r = hooked_select(s);
+            if (r == HOOKED_NO_TRANSITION) {
                 break;
             }
             if (s->instant_starts >= HOOKED_MAX_FIRINGS_PER_INSTANT) {
                 return HOOKED_E_ZENO;
             }
             s->instant_starts++;
-            rc = hooked_start(s, t);
+            rc = hooked_start(s, r);
             if (rc != HOOKED_OK) {
                 return rc;
             }
@@ -671,7 +672,7 @@ int hooked_init(hooked_t *net, const hooked_hooks_t *hooks, uint64_t seed,
     for (i = 0U; i < (uint32_t)HOOKED_MAX_INFLIGHT; i++) {
         net->slots[i].seq = 0U;
         net->slots[i].next = i + 1U < (uint32_t)HOOKED_MAX_INFLIGHT ? i + 1U : HOOKED_SLOT_NONE;
-        net->slots[i].transition = 0U;
+        net->slots[i].rank = 0U;
     }
     net->cal_bits = 0U;
     net->cal_free = 0U;

@@ -118,7 +118,7 @@ typedef struct hooked_hooks {
 typedef struct hooked_inflight {
     hooked_tick_t finish;
     uint32_t seq;
-    uint8_t transition;
+    uint8_t rank; /* the transition's rank (its place in the enabled bitmap) */
 } hooked_inflight_t;
 
 /* A firing in flight in the calendar (delays below CAL_BUCKETS): its finish is implied by
@@ -126,7 +126,7 @@ typedef struct hooked_inflight {
 typedef struct hooked_slot {
     uint32_t seq;
     uint32_t next;
-    uint8_t transition;
+    uint8_t rank;
 } hooked_slot_t;
 
 #define HOOKED_CAL_BUCKETS 32U  /* delays 1 .. 31 go to the calendar, longer to the heap */

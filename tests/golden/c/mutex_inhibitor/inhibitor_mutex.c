@@ -197,7 +197,7 @@ static inline void inhibitor_mutex_touch(inhibitor_mutex_t *s, uint32_t p)
 }
 
 
-/* The chosen candidate, or NO_TRANSITION.  Policy ORDER: the first candidate by rank.
+/* The rank of the chosen candidate, or NO_TRANSITION.  Policy ORDER: the first candidate by rank.
  * Policy RANDOM: among the candidates of the highest priority, one draw if several. */
 static uint32_t inhibitor_mutex_select(inhibitor_mutex_t *s)
 {
@@ -206,25 +206,24 @@ static uint32_t inhibitor_mutex_select(inhibitor_mutex_t *s)
     bool done = false;
     uint32_t bits = s->enabled[0];
     if (s->policy == (uint8_t)INHIBITOR_MUTEX_POLICY_ORDER) { /* no guards: the first by rank */
-        return bits != 0U ? inhibitor_mutex_by_rank[inhibitor_mutex_ctz(bits)] : INHIBITOR_MUTEX_NO_TRANSITION;
+        return bits != 0U ? inhibitor_mutex_ctz(bits) : INHIBITOR_MUTEX_NO_TRANSITION;
     }
     while (bits != 0U) {
         {
             {
                 const uint32_t r = inhibitor_mutex_ctz(bits);
-                const uint32_t t = inhibitor_mutex_by_rank[r];
                 bits &= bits - 1U;
                 if (n_tied > 0U && inhibitor_mutex_prio_by_rank[r] != top) {
                     done = true;
                     break;
                 }
                 if (s->policy == (uint8_t)INHIBITOR_MUTEX_POLICY_ORDER) {
-                    return t;
+                    return r;
                 }
                 if (n_tied == 0U) {
                     top = inhibitor_mutex_prio_by_rank[r];
                 }
-                s->tied[n_tied] = (uint8_t)t;
+                s->tied[n_tied] = (uint8_t)r;
                 n_tied++;
 
             }
@@ -249,7 +248,7 @@ static uint32_t inhibitor_mutex_select(inhibitor_mutex_t *s)
  * firing is the earlier (finish, seq) of the due bucket's head and the heap's top. */
 #define INHIBITOR_MUTEX_SLOT_NONE 0xFFFFFFFFU
 
-static inline void inhibitor_mutex_cal_push(inhibitor_mutex_t *s, uint32_t finish, uint32_t seq, uint32_t t)
+static inline void inhibitor_mutex_cal_push(inhibitor_mutex_t *s, uint32_t finish, uint32_t seq, uint32_t r)
 {
     const uint32_t k = s->cal_free;
     const uint32_t b = finish & (INHIBITOR_MUTEX_CAL_BUCKETS - 1U);
@@ -257,7 +256,7 @@ static inline void inhibitor_mutex_cal_push(inhibitor_mutex_t *s, uint32_t finis
     inhibitor_mutex_slot_t *const e = &s->slots[k];
     s->cal_free = e->next;
     e->seq = seq;
-    e->transition = (uint8_t)t;
+    e->rank = (uint8_t)r;
     /* the last entry of a bucket is its tail: its `next` is not read */
     if ((s->cal_bits & bit) != 0U) {
         s->slots[s->cal_tail[b]].next = k;
@@ -292,7 +291,7 @@ static inline void inhibitor_mutex_cal_pop(inhibitor_mutex_t *s, uint32_t b, uin
     inhibitor_mutex_slot_t *const e = &s->slots[k];
     r->finish = now;
     r->seq = e->seq;
-    r->transition = e->transition;
+    r->rank = e->rank;
     if (k == s->cal_tail[b]) {
         s->cal_bits &= ~(1U << b);
     } else {
@@ -399,7 +398,7 @@ static int inhibitor_mutex_start_2(inhibitor_mutex_t *s)
     }
     finish = s->now + 3U;
     s->n_inflight++;
-    inhibitor_mutex_cal_push(s, finish, seq, 2U);
+    inhibitor_mutex_cal_push(s, finish, seq, 3U);
     inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_START, seq, 2U, finish, 0U, 0U);
     return INHIBITOR_MUTEX_OK;
 }
@@ -483,32 +482,32 @@ static int inhibitor_mutex_start_5(inhibitor_mutex_t *s)
     return INHIBITOR_MUTEX_OK;
 }
 
-/* Transition t's start and end functions (end: NULL for those never in flight). */
+/* By rank: the start and end functions (end: NULL for those never in flight) of the transition of that rank. */
 static int (*const inhibitor_mutex_start_fn[6])(inhibitor_mutex_t *s) = {
-    inhibitor_mutex_start_0,
     inhibitor_mutex_start_1,
+    inhibitor_mutex_start_4,
+    inhibitor_mutex_start_0,
     inhibitor_mutex_start_2,
     inhibitor_mutex_start_3,
-    inhibitor_mutex_start_4,
     inhibitor_mutex_start_5,
 };
 static int (*const inhibitor_mutex_end_fn[6])(inhibitor_mutex_t *s) = {
     NULL,
     NULL,
-    inhibitor_mutex_end_2,
     NULL,
+    inhibitor_mutex_end_2,
     NULL,
     inhibitor_mutex_end_5,
 };
 
-static int inhibitor_mutex_start(inhibitor_mutex_t *s, uint32_t t)
+static int inhibitor_mutex_start(inhibitor_mutex_t *s, uint32_t r)
 {
-    return inhibitor_mutex_start_fn[t](s);
+    return inhibitor_mutex_start_fn[r](s);
 }
 
-static int inhibitor_mutex_end(inhibitor_mutex_t *s, uint32_t t)
+static int inhibitor_mutex_end(inhibitor_mutex_t *s, uint32_t r)
 {
-    return inhibitor_mutex_end_fn[t](s);
+    return inhibitor_mutex_end_fn[r](s);
 }
 
 /* Completions at s->now, then the selection loop and the host rounds.
@@ -519,28 +518,28 @@ static int32_t inhibitor_mutex_instant(inhibitor_mutex_t *s, uint32_t limit)
     const uint32_t now = s->now;
     inhibitor_mutex_inflight_t e;
     while (inhibitor_mutex_pop_due(s, now, &e)) {
-        const int rc = inhibitor_mutex_end(s, e.transition);
+        const int rc = inhibitor_mutex_end(s, e.rank);
         if (rc != INHIBITOR_MUTEX_OK) {
             return rc;
         }
-        inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_END, e.seq, e.transition, e.finish, 0U, 0U);
+        inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_END, e.seq, inhibitor_mutex_by_rank[e.rank], e.finish, 0U, 0U);
     }
     for (;;) {
         for (;;) {
-            uint32_t t;
+            uint32_t r;
             int rc;
             if ((uint32_t)n >= limit) {
                 return n;
             }
-            t = inhibitor_mutex_select(s);
-            if (t == INHIBITOR_MUTEX_NO_TRANSITION) {
+            r = inhibitor_mutex_select(s);
+            if (r == INHIBITOR_MUTEX_NO_TRANSITION) {
                 break;
             }
             if (s->instant_starts >= INHIBITOR_MUTEX_MAX_FIRINGS_PER_INSTANT) {
                 return INHIBITOR_MUTEX_E_ZENO;
             }
             s->instant_starts++;
-            rc = inhibitor_mutex_start(s, t);
+            rc = inhibitor_mutex_start(s, r);
             if (rc != INHIBITOR_MUTEX_OK) {
                 return rc;
             }
@@ -594,7 +593,7 @@ int inhibitor_mutex_init(inhibitor_mutex_t *net, const inhibitor_mutex_hooks_t *
     for (i = 0U; i < (uint32_t)INHIBITOR_MUTEX_MAX_INFLIGHT; i++) {
         net->slots[i].seq = 0U;
         net->slots[i].next = i + 1U < (uint32_t)INHIBITOR_MUTEX_MAX_INFLIGHT ? i + 1U : INHIBITOR_MUTEX_SLOT_NONE;
-        net->slots[i].transition = 0U;
+        net->slots[i].rank = 0U;
     }
     net->cal_bits = 0U;
     net->cal_free = 0U;

@@ -121,7 +121,7 @@ typedef struct inhibitor_mutex_hooks {
 typedef struct inhibitor_mutex_inflight {
     inhibitor_mutex_tick_t finish;
     uint32_t seq;
-    uint8_t transition;
+    uint8_t rank; /* the transition's rank (its place in the enabled bitmap) */
 } inhibitor_mutex_inflight_t;
 
 /* A firing in flight in the calendar (delays below CAL_BUCKETS): its finish is implied by
@@ -129,7 +129,7 @@ typedef struct inhibitor_mutex_inflight {
 typedef struct inhibitor_mutex_slot {
     uint32_t seq;
     uint32_t next;
-    uint8_t transition;
+    uint8_t rank;
 } inhibitor_mutex_slot_t;
 
 #define INHIBITOR_MUTEX_CAL_BUCKETS 32U  /* delays 1 .. 31 go to the calendar, longer to the heap */

@@ -200,7 +200,7 @@ static inline void producer_consumer_touch(producer_consumer_t *s, uint32_t p)
 }
 
 
-/* The chosen candidate, or NO_TRANSITION.  Policy ORDER: the first candidate by rank.
+/* The rank of the chosen candidate, or NO_TRANSITION.  Policy ORDER: the first candidate by rank.
  * Policy RANDOM: among the candidates of the highest priority, one draw if several. */
 static uint32_t producer_consumer_select(producer_consumer_t *s)
 {
@@ -209,25 +209,24 @@ static uint32_t producer_consumer_select(producer_consumer_t *s)
     bool done = false;
     uint32_t bits = s->enabled[0];
     if (s->policy == (uint8_t)PRODUCER_CONSUMER_POLICY_ORDER) { /* no guards: the first by rank */
-        return bits != 0U ? producer_consumer_by_rank[producer_consumer_ctz(bits)] : PRODUCER_CONSUMER_NO_TRANSITION;
+        return bits != 0U ? producer_consumer_ctz(bits) : PRODUCER_CONSUMER_NO_TRANSITION;
     }
     while (bits != 0U) {
         {
             {
                 const uint32_t r = producer_consumer_ctz(bits);
-                const uint32_t t = producer_consumer_by_rank[r];
                 bits &= bits - 1U;
                 if (n_tied > 0U && producer_consumer_prio_by_rank[r] != top) {
                     done = true;
                     break;
                 }
                 if (s->policy == (uint8_t)PRODUCER_CONSUMER_POLICY_ORDER) {
-                    return t;
+                    return r;
                 }
                 if (n_tied == 0U) {
                     top = producer_consumer_prio_by_rank[r];
                 }
-                s->tied[n_tied] = (uint8_t)t;
+                s->tied[n_tied] = (uint8_t)r;
                 n_tied++;
 
             }
@@ -252,7 +251,7 @@ static uint32_t producer_consumer_select(producer_consumer_t *s)
  * firing is the earlier (finish, seq) of the due bucket's head and the heap's top. */
 #define PRODUCER_CONSUMER_SLOT_NONE 0xFFFFFFFFU
 
-static inline void producer_consumer_cal_push(producer_consumer_t *s, uint32_t finish, uint32_t seq, uint32_t t)
+static inline void producer_consumer_cal_push(producer_consumer_t *s, uint32_t finish, uint32_t seq, uint32_t r)
 {
     const uint32_t k = s->cal_free;
     const uint32_t b = finish & (PRODUCER_CONSUMER_CAL_BUCKETS - 1U);
@@ -260,7 +259,7 @@ static inline void producer_consumer_cal_push(producer_consumer_t *s, uint32_t f
     producer_consumer_slot_t *const e = &s->slots[k];
     s->cal_free = e->next;
     e->seq = seq;
-    e->transition = (uint8_t)t;
+    e->rank = (uint8_t)r;
     /* the last entry of a bucket is its tail: its `next` is not read */
     if ((s->cal_bits & bit) != 0U) {
         s->slots[s->cal_tail[b]].next = k;
@@ -295,7 +294,7 @@ static inline void producer_consumer_cal_pop(producer_consumer_t *s, uint32_t b,
     producer_consumer_slot_t *const e = &s->slots[k];
     r->finish = now;
     r->seq = e->seq;
-    r->transition = e->transition;
+    r->rank = e->rank;
     if (k == s->cal_tail[b]) {
         s->cal_bits &= ~(1U << b);
     } else {
@@ -429,7 +428,7 @@ static int producer_consumer_start_1(producer_consumer_t *s)
     return PRODUCER_CONSUMER_OK;
 }
 
-/* Transition t's start and end functions (end: NULL for those never in flight). */
+/* By rank: the start and end functions (end: NULL for those never in flight) of the transition of that rank. */
 static int (*const producer_consumer_start_fn[2])(producer_consumer_t *s) = {
     producer_consumer_start_0,
     producer_consumer_start_1,
@@ -439,14 +438,14 @@ static int (*const producer_consumer_end_fn[2])(producer_consumer_t *s) = {
     producer_consumer_end_1,
 };
 
-static int producer_consumer_start(producer_consumer_t *s, uint32_t t)
+static int producer_consumer_start(producer_consumer_t *s, uint32_t r)
 {
-    return producer_consumer_start_fn[t](s);
+    return producer_consumer_start_fn[r](s);
 }
 
-static int producer_consumer_end(producer_consumer_t *s, uint32_t t)
+static int producer_consumer_end(producer_consumer_t *s, uint32_t r)
 {
-    return producer_consumer_end_fn[t](s);
+    return producer_consumer_end_fn[r](s);
 }
 
 /* Completions at s->now, then the selection loop and the host rounds.
@@ -457,28 +456,28 @@ static int32_t producer_consumer_instant(producer_consumer_t *s, uint32_t limit)
     const uint32_t now = s->now;
     producer_consumer_inflight_t e;
     while (producer_consumer_pop_due(s, now, &e)) {
-        const int rc = producer_consumer_end(s, e.transition);
+        const int rc = producer_consumer_end(s, e.rank);
         if (rc != PRODUCER_CONSUMER_OK) {
             return rc;
         }
-        producer_consumer_emit(s, PRODUCER_CONSUMER_EV_END, e.seq, e.transition, e.finish, 0U, 0U);
+        producer_consumer_emit(s, PRODUCER_CONSUMER_EV_END, e.seq, producer_consumer_by_rank[e.rank], e.finish, 0U, 0U);
     }
     for (;;) {
         for (;;) {
-            uint32_t t;
+            uint32_t r;
             int rc;
             if ((uint32_t)n >= limit) {
                 return n;
             }
-            t = producer_consumer_select(s);
-            if (t == PRODUCER_CONSUMER_NO_TRANSITION) {
+            r = producer_consumer_select(s);
+            if (r == PRODUCER_CONSUMER_NO_TRANSITION) {
                 break;
             }
             if (s->instant_starts >= PRODUCER_CONSUMER_MAX_FIRINGS_PER_INSTANT) {
                 return PRODUCER_CONSUMER_E_ZENO;
             }
             s->instant_starts++;
-            rc = producer_consumer_start(s, t);
+            rc = producer_consumer_start(s, r);
             if (rc != PRODUCER_CONSUMER_OK) {
                 return rc;
             }
@@ -532,7 +531,7 @@ int producer_consumer_init(producer_consumer_t *net, const producer_consumer_hoo
     for (i = 0U; i < (uint32_t)PRODUCER_CONSUMER_MAX_INFLIGHT; i++) {
         net->slots[i].seq = 0U;
         net->slots[i].next = i + 1U < (uint32_t)PRODUCER_CONSUMER_MAX_INFLIGHT ? i + 1U : PRODUCER_CONSUMER_SLOT_NONE;
-        net->slots[i].transition = 0U;
+        net->slots[i].rank = 0U;
     }
     net->cal_bits = 0U;
     net->cal_free = 0U;

@@ -116,7 +116,7 @@ typedef struct producer_consumer_hooks {
 typedef struct producer_consumer_inflight {
     producer_consumer_tick_t finish;
     uint32_t seq;
-    uint8_t transition;
+    uint8_t rank; /* the transition's rank (its place in the enabled bitmap) */
 } producer_consumer_inflight_t;
 
 /* A firing in flight in the calendar (delays below CAL_BUCKETS): its finish is implied by
@@ -124,7 +124,7 @@ typedef struct producer_consumer_inflight {
 typedef struct producer_consumer_slot {
     uint32_t seq;
     uint32_t next;
-    uint8_t transition;
+    uint8_t rank;
 } producer_consumer_slot_t;
 
 #define PRODUCER_CONSUMER_CAL_BUCKETS 32U  /* delays 1 .. 31 go to the calendar, longer to the heap */
