@@ -38,8 +38,8 @@ that still fits in the instruction cache.  Weights stay constants (structure).
 >>> [(r.how, r.bit.transition) for r in f[0].produce_now[0].rechecks]
 [('enable', 1)]
 >>> g, params = firings(b.build(), "uint8_t", 255, {0: 0, 1: 1}, shaped=True)[0]
->>> g.consume[0].rechecks[0].cond, params  # index, A, T's word and mask, U's, B
-('(uint32_t)s->m[P[1]] < 1U', (0, 0, 0, 1, 0, 2, 1))
+>>> g.consume[0].rechecks[0].cond, params  # index, A, T's mask, U's, B (one word: 0)
+('(uint32_t)s->m[P[1]] < 1U', (0, 0, 1, 2, 1))
 """
 
 from __future__ import annotations
@@ -227,7 +227,9 @@ class _Conditions:
 
     def bit(self, vals: _Values, u: Transition) -> CBit:
         r = self.rank[u.index]
-        word = vals("word", u.index, r >> 5, f"{r >> 5}U")
+        # with one bitmap word the word is 0 for every transition: a constant, even shaped
+        one_word = len(self.net.transitions) <= 32
+        word = "0U" if one_word else vals("word", u.index, r >> 5, f"{r >> 5}U")
         mask = vals("mask", u.index, 1 << (r & 31), f"0x{1 << (r & 31):08X}U")
         return CBit(-1 if vals.shaped else u.index, vals.comment(u.name), word, mask, vals.shaped)
 

@@ -43,6 +43,9 @@ SHAPED_MAX_FUNCTIONS = 64
 # ... and either only while the code stays this small (c_fire.code_weight: Robot 3, 63
 # transitions, weighs 1840; a reader/writer mutex of 10 + 10, 40 transitions, 15570).
 MAX_CODE_WEIGHT = 4000
+# An enabled bitmap of up to this many 32-bit words is scanned by select; a longer one
+# keeps a summary bitmap of its non-empty words, updated with every bit.
+SCAN_MAX_WORDS = 4
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _C_KEYWORDS = frozenset(
     """auto break case char const continue default do double else enum extern float for goto
@@ -244,6 +247,15 @@ class CView:
     @property
     def shaped(self) -> bool:
         return self.firing_mode == "shaped"
+
+    @property
+    def scan_max_words(self) -> int:
+        return SCAN_MAX_WORDS
+
+    @property
+    def summarised(self) -> bool:
+        """A summary bitmap of the non-empty words is kept (else select scans the words)."""
+        return self.bitmap_words > SCAN_MAX_WORDS
 
     @property
     def param_len(self) -> int:

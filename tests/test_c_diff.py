@@ -19,6 +19,7 @@ from test_c_harness import ROOT, c_program, need, run_c, run_py
 import pnl
 from pnl.build import NetBuilder
 from pnl.compiler.cgen import generate_c
+from pnl.compiler.cview import build_view
 from pnl.ir import HostCall, HostRole, Net, Timing, TimingKind
 
 MODELS = sorted((ROOT / "models").rglob("*.pnl"))
@@ -162,11 +163,13 @@ def test_a_place_with_many_dependents_matches(code: str) -> None:
 
 
 @pytest.mark.parametrize("code", ["inline", "shaped", "tables"])
-def test_ranks_that_differ_from_indices_match(code: str) -> None:
+@pytest.mark.parametrize("n", [12, 30, 70])
+def test_ranks_that_differ_from_indices_match(code: str, n: int) -> None:
     """Priorities reorder the enabled bitmap: select returns ranks and the firings in flight
-    hold them; ties of one priority (policy random) draw among several ranks."""
+    hold them; ties of one priority (policy random) draw among several ranks.  With 24
+    transitions the bitmap is one word; with 60, two that select scans; with 140, five
+    words and their summary."""
     b = NetBuilder("ranked")
-    n = 12
     for i in range(n):
         b.place(f"P{i}", 2 if i % 3 == 0 else 0)
     for i in range(n):
@@ -179,6 +182,9 @@ def test_ranks_that_differ_from_indices_match(code: str) -> None:
         )
         b.transition(f"J{i}", pre={f"P{i}": 1}, post={f"P{(i + 5) % n}": 1}, priority=i % 2)
     net = b.build()
+    view = build_view(net, firing_code=code)
+    words = {12: (1, False), 30: (2, False), 70: (5, True)}[n]
+    assert (view.bitmap_words, view.summarised) == words
     exe = c_program(net, firing_code=code)
     for seed in range(3):
         for policy in ("order", "random"):

@@ -1,4 +1,4 @@
-"""The examples in the docstrings of the analysis and PNML modules are tests too."""
+"""The examples in the docstrings of the analysis, PNML and C modules are tests too."""
 
 from __future__ import annotations
 
@@ -18,6 +18,12 @@ MODULES = [
     "pnl.compiler.pnml_read",
     "pnl.compiler.pnml_write",
     "pnl.compiler.pnl_writer",
+    "pnl.compiler.c_fire",
+    "pnl.compiler.c_text",
+    "pnl.compiler.cview",
+    "pnl.compiler.cgen",
+    "pnl.compiler.c_bounds",
+    "pnl.compiler.c_driver",
 ]
 
 

@@ -203,7 +203,8 @@ static inline bool hooked_is_enabled(const hooked_t *s, uint32_t t)
     return true;
 }
 
-/* Set / clear the enabled bit `bit` of bitmap word w (the summary only when there are several). */
+/* Set / clear the enabled bit `bit` of bitmap word w (and the summary, kept only for a
+ * bitmap of more than 4 words: select scans fewer words directly). */
 static inline void hooked_on(hooked_t *s, uint32_t w, uint32_t bit)
 {
     s->enabled[w] |= bit;
@@ -665,9 +666,6 @@ int hooked_init(hooked_t *net, const hooked_hooks_t *hooks, uint64_t seed,
     }
     for (i = 0U; i < 1U; i++) {
         net->enabled[i] = 0U;
-    }
-    for (i = 0U; i < 1U; i++) {
-        net->summary[i] = 0U;
     }
     net->n_inflight = 0U;
     net->n_heap = 0U;

@@ -164,7 +164,8 @@ static inline bool inhibitor_mutex_is_enabled(const inhibitor_mutex_t *s, uint32
     return true;
 }
 
-/* Set / clear the enabled bit `bit` of bitmap word w (the summary only when there are several). */
+/* Set / clear the enabled bit `bit` of bitmap word w (and the summary, kept only for a
+ * bitmap of more than 4 words: select scans fewer words directly). */
 static inline void inhibitor_mutex_on(inhibitor_mutex_t *s, uint32_t w, uint32_t bit)
 {
     s->enabled[w] |= bit;
@@ -581,9 +582,6 @@ int inhibitor_mutex_init(inhibitor_mutex_t *net, const inhibitor_mutex_hooks_t *
     }
     for (i = 0U; i < 1U; i++) {
         net->enabled[i] = 0U;
-    }
-    for (i = 0U; i < 1U; i++) {
-        net->summary[i] = 0U;
     }
     net->n_inflight = 0U;
     for (i = 0U; i < INHIBITOR_MUTEX_CAL_BUCKETS; i++) {

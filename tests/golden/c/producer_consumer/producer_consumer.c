@@ -167,7 +167,8 @@ static inline bool producer_consumer_is_enabled(const producer_consumer_t *s, ui
     return true;
 }
 
-/* Set / clear the enabled bit `bit` of bitmap word w (the summary only when there are several). */
+/* Set / clear the enabled bit `bit` of bitmap word w (and the summary, kept only for a
+ * bitmap of more than 4 words: select scans fewer words directly). */
 static inline void producer_consumer_on(producer_consumer_t *s, uint32_t w, uint32_t bit)
 {
     s->enabled[w] |= bit;
@@ -519,9 +520,6 @@ int producer_consumer_init(producer_consumer_t *net, const producer_consumer_hoo
     }
     for (i = 0U; i < 1U; i++) {
         net->enabled[i] = 0U;
-    }
-    for (i = 0U; i < 1U; i++) {
-        net->summary[i] = 0U;
     }
     net->n_inflight = 0U;
     for (i = 0U; i < PRODUCER_CONSUMER_CAL_BUCKETS; i++) {

@@ -139,7 +139,6 @@ typedef struct producer_consumer {
     uint32_t cal_bits;    /* bit b set = bucket b not empty */
     uint32_t cal_free;    /* free list of slots */
     uint32_t enabled[1];   /* by rank: bit r set = transition of rank r enabled */
-    uint32_t summary[1];  /* bit w set = enabled[w] != 0 */
     uint8_t tied[2];     /* candidates of the top priority (policy RANDOM) */
     uint32_t n_inflight;  /* heap + calendar; uint32_t: MAX_INFLIGHT may be raised with -D */
     producer_consumer_tick_t now;
