@@ -249,6 +249,12 @@ class CView:
         return self.firing_mode == "shaped"
 
     @property
+    def draw_bits(self) -> bool:
+        """Select draws straight from the one bitmap word: no guards and one priority, so
+        the candidates are the enabled transitions."""
+        return self.bitmap_words == 1 and not self.any_guard and len(set(self.prio_by_rank)) <= 1
+
+    @property
     def scan_max_words(self) -> int:
         return SCAN_MAX_WORDS
 

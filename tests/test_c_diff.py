@@ -124,6 +124,8 @@ def test_short_and_long_delays_interleave(code: str) -> None:
         "U", pre={"GO": 1}, post={"GO": 1}, timing=Timing(TimingKind.UNIFORM, low=20, high=45)
     )
     net = b.build()
+    # one priority, no guards: policy random draws the k-th enabled bit (up to 20 of them)
+    assert build_view(net, firing_code=code).draw_bits
     exe = c_program(net, firing_code=code)
     for seed in range(3):
         for policy in ("order", "random"):

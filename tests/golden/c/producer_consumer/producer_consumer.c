@@ -78,9 +78,6 @@ static const uint8_t producer_consumer_rank[2] = {
 static const uint8_t producer_consumer_by_rank[2] = {
     0, 1
 };
-static const int32_t producer_consumer_prio_by_rank[2] = {
-    0, 0
-};
 static const uint32_t producer_consumer_delay[2] = {
     2, 3
 };
@@ -212,35 +209,28 @@ static uint32_t producer_consumer_select(producer_consumer_t *s)
     if (s->policy == (uint8_t)PRODUCER_CONSUMER_POLICY_ORDER) { /* no guards: the first by rank */
         return bits != 0U ? producer_consumer_ctz(bits) : PRODUCER_CONSUMER_NO_TRANSITION;
     }
-    while (bits != 0U) {
-        {
-            {
-                const uint32_t r = producer_consumer_ctz(bits);
-                bits &= bits - 1U;
-                if (n_tied > 0U && producer_consumer_prio_by_rank[r] != top) {
-                    done = true;
-                    break;
-                }
-                if (s->policy == (uint8_t)PRODUCER_CONSUMER_POLICY_ORDER) {
-                    return r;
-                }
-                if (n_tied == 0U) {
-                    top = producer_consumer_prio_by_rank[r];
-                }
-                s->tied[n_tied] = (uint8_t)r;
-                n_tied++;
-
-            }
-        }
-    }
+    /* one priority, no guards: the enabled transitions are the candidates */
+    (void)n_tied;
+    (void)top;
     (void)done;
-    if (n_tied == 0U) {
-        return PRODUCER_CONSUMER_NO_TRANSITION;
+    if ((bits & (bits - 1U)) == 0U) { /* none or one */
+        return bits != 0U ? producer_consumer_ctz(bits) : PRODUCER_CONSUMER_NO_TRANSITION;
     }
-    if (n_tied == 1U) {
-        return s->tied[0];
+    {
+        uint32_t n = 0U;
+        uint32_t x = bits;
+        uint32_t k;
+        while (x != 0U) {
+            x &= x - 1U;
+            n++;
+        }
+        k = (uint32_t)(pnl_prng_next_u64(s->prng) % n); /* the k-th by rank */
+        while (k > 0U) {
+            bits &= bits - 1U;
+            k--;
+        }
+        return producer_consumer_ctz(bits);
     }
-    return s->tied[pnl_prng_next_u64(s->prng) % n_tied];
 }
 
 /* ------------------------------------------------------------------ calendar queue */
