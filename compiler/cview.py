@@ -220,7 +220,8 @@ class CView:
     dep_ix_type: str
     max_inflight: int
     bitmap_words: int
-    summary_words: int
+    summary_words: int  # all levels' words (summary_levels)
+    summary_levels: tuple[CLevel, ...]  # empty: select scans the bitmap; else the top is scanned
     any_capacity: bool
     any_timed: bool
     any_exponential: bool
@@ -260,8 +261,12 @@ class CView:
 
     @property
     def summarised(self) -> bool:
-        """A summary bitmap of the non-empty words is kept (else select scans the words)."""
-        return self.bitmap_words > SCAN_MAX_WORDS
+        """A summary of the non-empty words is kept (else select scans the words)."""
+        return bool(self.summary_levels)
+
+    @property
+    def summary_top(self) -> CLevel:
+        return self.summary_levels[-1]
 
     @property
     def param_len(self) -> int:
@@ -367,6 +372,32 @@ def _widths(net: Net, bounds: Sequence[int | None] | None) -> tuple[int, str]:
 
 
 @dataclass(frozen=True, slots=True)
+class CLevel:
+    """Level k >= 1 of the summary of the enabled bitmap: bit i of its word j is set when
+    word 32 j + i of level k - 1 (level 0: the bitmap) is not empty."""
+
+    k: int
+    offset: int  # where its words start in summary[]
+    words: int
+
+    @property
+    def base(self) -> str:
+        """C: what to add to an index of this level to index summary[]."""
+        return f"{self.offset}U + " if self.offset else ""
+
+    @property
+    def word_of_w(self) -> str:
+        """C: its word above bitmap word ``w``."""
+        return f"s->summary[{self.base}(w >> {5 * self.k})]"
+
+    @property
+    def bit_of_w(self) -> str:
+        """C: the bit of that word that stands for bitmap word ``w``."""
+        inner = "w" if self.k == 1 else f"(w >> {5 * (self.k - 1)})"
+        return f"((uint32_t)1U << ({inner} & 31U))"
+
+
+@dataclass(frozen=True, slots=True)
 class CFireFunction:
     """A firing function of the generated C: ``<prefix>_start_<name>`` (and ``_end_``)."""
 
@@ -384,6 +415,25 @@ class _Fire:
     param_start: tuple[int, ...] = ()
     params: tuple[int, ...] = ()
     param_stride: int = 0  # every block has this length (0: they differ, use param_start)
+
+
+def _summary_levels(words: int) -> tuple[CLevel, ...]:
+    """The levels above a bitmap of ``words`` words, until one has at most
+    :data:`SCAN_MAX_WORDS` (none if the bitmap itself has no more): each step of select
+    and each change of a bit then costs one word a level, whatever the size of the net.
+
+    >>> [(lv.k, lv.offset, lv.words) for lv in _summary_levels(313)]  # 10000 transitions
+    [(1, 0, 10), (2, 10, 1)]
+    >>> _summary_levels(4)
+    ()
+    """
+    levels: list[CLevel] = []
+    offset = 0
+    while words > SCAN_MAX_WORDS:
+        words = (words + 31) // 32
+        levels.append(CLevel(len(levels) + 1, offset, words))
+        offset += words
+    return tuple(levels)
 
 
 def _firing_code(
@@ -582,6 +632,7 @@ def build_view(
     inflight = max_inflight if max_inflight is not None else max(1, 4 * len(timed))
     nt = len(net.transitions)
     words = max(1, (nt + 31) // 32)
+    levels = _summary_levels(words)
     any_capacity = any(p.capacity is not None for p in net.places)
     if firing_code not in FIRING_CODES:
         diags.error(
@@ -647,7 +698,8 @@ def build_view(
         dep_ix_type=uint_type(max(len(deps.items), 1)),
         max_inflight=inflight,
         bitmap_words=words,
-        summary_words=max(1, (words + 31) // 32),
+        summary_words=max(1, sum(lv.words for lv in levels)),
+        summary_levels=levels,
         any_capacity=any_capacity,
         any_timed=bool(timed),
         any_exponential=any(t.timing.kind is TimingKind.EXPONENTIAL for t in timed),

@@ -15,19 +15,41 @@ import pytest
 from test_c_harness import ROOT, STRICT, build, c_program, need, run_c
 
 import pnl
+from pnl.build import NetBuilder
 from pnl.compiler.cgen import generate_c
-from pnl.ir import Net
+from pnl.ir import HostCall, Net, Timing, TimingKind
 
 NETS = [
     "models/producer_consumer.pnl",
     "models/pcb_assembly.pnl",
     "models/philosophers.pnl",
     "models/dual_arm/robot3.pnl",
+    "wide:200",  # 7 bitmap words under one summary level
+    "wide:4200",  # 132 words under two levels (not inline: 4200 functions)
 ]
 SUPPRESSIONS = ROOT / "runtime" / "c" / "cppcheck-suppressions.txt"
 
 
+def _wide(n: int) -> Net:
+    """n guarded and unguarded transitions of two priorities around a ring of n places."""
+    b = NetBuilder("wide")
+    for i in range(n):
+        b.place(f"P{i}", 1 if i % 7 == 0 else 0)
+    for i in range(n):
+        b.transition(
+            f"T{i}",
+            pre={f"P{i}": 1},
+            post={f"P{(i + 1) % n}": 1},
+            timing=Timing(TimingKind.FIXED, delay=1 + i % 3),
+            priority=i % 2,
+            guard=HostCall("ok", (i % 5,)) if i % 4 == 0 else None,
+        )
+    return b.build()
+
+
 def _net(rel: str) -> Net:
+    if rel.startswith("wide:"):
+        return _wide(int(rel.split(":")[1]))
     path = ROOT / rel
     if not path.exists():
         pytest.skip(f"{rel} is absent")
@@ -49,10 +71,11 @@ def _compile_obj(cc: str, src: Path, obj: Path, flags: list[str]) -> None:
 
 
 CODES = ["inline", "shaped", "tables"]
+# every net in every form, but no inline code for thousands of transitions
+CASES = [(r, c) for r in NETS for c in CODES if not (r == "wide:4200" and c == "inline")]
 
 
-@pytest.mark.parametrize("code", CODES)
-@pytest.mark.parametrize("rel", NETS)
+@pytest.mark.parametrize(("rel", "code"), CASES)
 @pytest.mark.parametrize("cc", ["gcc", "clang"])
 def test_warning_free_at_O0_and_O2(rel: str, cc: str, code: str, tmp_path: Path) -> None:
     need(cc)
@@ -91,8 +114,7 @@ def test_header_compiles_as_cpp(rel: str, tmp_path: Path) -> None:
     assert res.returncode == 0, res.stderr
 
 
-@pytest.mark.parametrize("code", CODES)
-@pytest.mark.parametrize("rel", NETS)
+@pytest.mark.parametrize(("rel", "code"), CASES)
 def test_no_heap_and_no_writable_globals(rel: str, code: str, tmp_path: Path) -> None:
     need("gcc")
     need("nm")
@@ -154,8 +176,9 @@ def test_sanitizers_clean_on_the_robot_host() -> None:
     assert '"completed": true' in res.stdout
 
 
-@pytest.mark.parametrize("code", CODES)
-@pytest.mark.parametrize("rel", NETS)
+# the shaped form of the widest net: its select and bitmap code is the table form's, and
+# cppcheck takes 50 s on its 4200 functions
+@pytest.mark.parametrize(("rel", "code"), [c for c in CASES if c != ("wide:4200", "shaped")])
 def test_cppcheck_clean(rel: str, code: str, tmp_path: Path) -> None:
     need("cppcheck")
     files = generate_c(_net(rel), firing_code=code)

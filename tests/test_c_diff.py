@@ -164,13 +164,16 @@ def test_a_place_with_many_dependents_matches(code: str) -> None:
             )
 
 
-@pytest.mark.parametrize("code", ["inline", "shaped", "tables"])
-@pytest.mark.parametrize("n", [12, 30, 70])
+@pytest.mark.parametrize(
+    ("code", "n"),
+    [(code, n) for n in (12, 30, 70) for code in ("inline", "shaped", "tables")]
+    + [("shaped", 2100), ("tables", 2100)],
+)
 def test_ranks_that_differ_from_indices_match(code: str, n: int) -> None:
     """Priorities reorder the enabled bitmap: select returns ranks and the firings in flight
     hold them; ties of one priority (policy random) draw among several ranks.  With 24
     transitions the bitmap is one word; with 60, two that select scans; with 140, five
-    words and their summary."""
+    words and their summary; with 4200, 132 words under two levels of summary."""
     b = NetBuilder("ranked")
     for i in range(n):
         b.place(f"P{i}", 2 if i % 3 == 0 else 0)
@@ -185,8 +188,8 @@ def test_ranks_that_differ_from_indices_match(code: str, n: int) -> None:
         b.transition(f"J{i}", pre={f"P{i}": 1}, post={f"P{(i + 5) % n}": 1}, priority=i % 2)
     net = b.build()
     view = build_view(net, firing_code=code)
-    words = {12: (1, False), 30: (2, False), 70: (5, True)}[n]
-    assert (view.bitmap_words, view.summarised) == words
+    words = {12: (1, ()), 30: (2, ()), 70: (5, (1,)), 2100: (132, (5, 1))}[n]
+    assert (view.bitmap_words, tuple(lv.words for lv in view.summary_levels)) == words
     exe = c_program(net, firing_code=code)
     for seed in range(3):
         for policy in ("order", "random"):
