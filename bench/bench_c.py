@@ -230,8 +230,9 @@ def main() -> int:
             import pnl
 
             every = ("inline", "shaped", "tables")
-            for n in (10, 64, 1000):
-                instructions(ring(n, 10), f"ring {n} places, 10 tokens", tmp, "order", every)
+            for n in (10, 64, 1000, 10000):
+                codes = every if n <= 1000 else every[1:]  # no inline code for 10000
+                instructions(ring(n, 10), f"ring {n} places, 10 tokens", tmp, "order", codes)
             for name in ("producer_consumer", "mutex_inhibitor"):
                 net = pnl.load(str(ROOT / "models" / f"{name}.pnl"))
                 instructions(net, f"{name} (random)", tmp, "random", every)

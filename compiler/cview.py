@@ -209,7 +209,6 @@ class CView:
     mean: tuple[str, ...]
     low: tuple[int, ...]
     high: tuple[int, ...]
-    has_guard: tuple[int, ...]
     token_type: str
     token_max: int
     token_bits_source: str  # how the width was chosen
@@ -248,6 +247,11 @@ class CView:
     @property
     def shaped(self) -> bool:
         return self.firing_mode == "shaped"
+
+    @property
+    def guarded_by_rank(self) -> tuple[CTransition, ...]:
+        """The transitions with a guard, in rank order (the cases of the guard switch)."""
+        return tuple(sorted((t for t in self.transitions if t.guard), key=lambda t: t.rank))
 
     @property
     def draw_bits(self) -> bool:
@@ -687,7 +691,6 @@ def build_view(
         mean=tuple(t.mean for t in transitions) or ("0.0",),
         low=_padded([t.low for t in transitions]),
         high=_padded([t.high for t in transitions]),
-        has_guard=_padded([int(t.guard is not None) for t in net.transitions]),
         token_type=token_type,
         token_max=token_max,
         token_bits_source=width_source,

@@ -114,9 +114,6 @@ static const uint32_t hooked_low[2] = {
 static const uint32_t hooked_high[2] = {
     0, 3
 };
-static const uint8_t hooked_has_guard[2] = {
-    1, 0
-};
 
 static const char *const hooked_place_names[4] = {
     "IN", /* IN (<builtin>), capacity 4, host in */
@@ -242,21 +239,19 @@ static inline void hooked_touch(hooked_t *s, uint32_t p)
     }
 }
 
-static bool hooked_guard(hooked_t *s, uint32_t t)
+/* The guard of the transition of rank r; true for one without. */
+static bool hooked_guard(hooked_t *s, uint32_t r)
 {
     const hooked_hooks_t *h = s->hooks;
-    bool ok = true;
-    if (hooked_has_guard[t] == 0U) {
-        return true;
-    }
-    s->busy = 2U;
-    s->calling = (uint8_t)t;
-    switch (t) {
+    bool ok;
+    switch (r) {
     case 0U: /* arm.GO */
+        s->busy = 2U;
+        s->calling = (uint8_t)0U;
         ok = h->ready(h->user, 1);
         break;
     default:
-        break;
+        return true;
     }
     s->busy = 1U;
     s->calling = (uint8_t)HOOKED_NO_TRANSITION;
@@ -280,7 +275,7 @@ static uint32_t hooked_select(hooked_t *s)
                     done = true;
                     break;
                 }
-                if (!hooked_guard(s, hooked_by_rank[r])) {
+                if (!hooked_guard(s, r)) {
                     continue;
                 }
                 if (s->policy == (uint8_t)HOOKED_POLICY_ORDER) {
