@@ -126,7 +126,6 @@ typedef struct hooked_inflight {
 typedef struct hooked_slot {
     uint32_t seq;
     uint32_t next;
-    uint8_t rank;
 } hooked_slot_t;
 
 #define HOOKED_CAL_BUCKETS 32U  /* delays 1 .. 31 go to the calendar, longer to the heap */
@@ -138,6 +137,7 @@ typedef struct hooked {
     hooked_inflight_t inflight[HOOKED_MAX_INFLIGHT]; /* binary min-heap on (finish, seq), long delays */
     uint32_t n_heap;      /* entries in the heap */
     hooked_slot_t slots[HOOKED_MAX_INFLIGHT]; /* the calendar's entries, short delays */
+    uint8_t slot_rank[HOOKED_MAX_INFLIGHT]; /* and the rank of each one's transition */
     uint32_t cal_head[HOOKED_CAL_BUCKETS]; /* bucket finish % CAL_BUCKETS: FIFO in seq order */
     uint32_t cal_tail[HOOKED_CAL_BUCKETS];
     uint32_t cal_bits;    /* bit b set = bucket b not empty */

@@ -392,7 +392,7 @@ static inline void hooked_cal_push(hooked_t *s, uint32_t finish, uint32_t seq, u
     hooked_slot_t *const e = &s->slots[k];
     s->cal_free = e->next;
     e->seq = seq;
-    e->rank = (uint8_t)r;
+    s->slot_rank[k] = (uint8_t)r;
     /* the last entry of a bucket is its tail: its `next` is not read */
     if ((s->cal_bits & bit) != 0U) {
         s->slots[s->cal_tail[b]].next = k;
@@ -434,7 +434,7 @@ static inline void hooked_cal_pop(hooked_t *s, uint32_t b, uint32_t now,
     hooked_slot_t *const e = &s->slots[k];
     r->finish = now;
     r->seq = e->seq;
-    r->rank = e->rank;
+    r->rank = s->slot_rank[k];
     if (k == s->cal_tail[b]) {
         s->cal_bits &= ~(1U << b);
     } else {
@@ -665,7 +665,7 @@ int hooked_init(hooked_t *net, const hooked_hooks_t *hooks, uint64_t seed,
     for (i = 0U; i < (uint32_t)HOOKED_MAX_INFLIGHT; i++) {
         net->slots[i].seq = 0U;
         net->slots[i].next = i + 1U < (uint32_t)HOOKED_MAX_INFLIGHT ? i + 1U : HOOKED_SLOT_NONE;
-        net->slots[i].rank = 0U;
+        net->slot_rank[i] = 0U;
     }
     net->cal_bits = 0U;
     net->cal_free = 0U;

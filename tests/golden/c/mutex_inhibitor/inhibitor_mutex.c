@@ -257,7 +257,7 @@ static inline void inhibitor_mutex_cal_push(inhibitor_mutex_t *s, uint32_t finis
     inhibitor_mutex_slot_t *const e = &s->slots[k];
     s->cal_free = e->next;
     e->seq = seq;
-    e->rank = (uint8_t)r;
+    s->slot_rank[k] = (uint8_t)r;
     /* the last entry of a bucket is its tail: its `next` is not read */
     if ((s->cal_bits & bit) != 0U) {
         s->slots[s->cal_tail[b]].next = k;
@@ -292,7 +292,7 @@ static inline void inhibitor_mutex_cal_pop(inhibitor_mutex_t *s, uint32_t b, uin
     inhibitor_mutex_slot_t *const e = &s->slots[k];
     r->finish = now;
     r->seq = e->seq;
-    r->rank = e->rank;
+    r->rank = s->slot_rank[k];
     if (k == s->cal_tail[b]) {
         s->cal_bits &= ~(1U << b);
     } else {
@@ -310,7 +310,6 @@ static inline bool inhibitor_mutex_pop_due(inhibitor_mutex_t *s, uint32_t now, i
         return false;
     }
     inhibitor_mutex_cal_pop(s, b, now, r);
-    s->n_inflight--;
     return true;
 }
 
@@ -394,11 +393,10 @@ static int inhibitor_mutex_start_2(inhibitor_mutex_t *s)
     if ((s->enabled[0U] & 0x00000002U) == 0U && ((uint32_t)s->m[4U] >= 1U && (uint32_t)s->m[1U] < 1U && (uint32_t)s->m[2U] < 1U)) {
         inhibitor_mutex_on(s, 0U, 0x00000002U); /* ENTER_B */
     }
-    if ((uint32_t)s->n_inflight >= (uint32_t)INHIBITOR_MUTEX_MAX_INFLIGHT) {
+    if (s->cal_free == INHIBITOR_MUTEX_SLOT_NONE) { /* the calendar holds all in flight */
         return INHIBITOR_MUTEX_E_INFLIGHT_FULL;
     }
     finish = s->now + 3U;
-    s->n_inflight++;
     inhibitor_mutex_cal_push(s, finish, seq, 3U);
     inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_START, seq, 2U, finish, 0U, 0U);
     return INHIBITOR_MUTEX_OK;
@@ -473,11 +471,10 @@ static int inhibitor_mutex_start_5(inhibitor_mutex_t *s)
     if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[1U] >= 1U && (uint32_t)s->m[5U] < 1U)) {
         inhibitor_mutex_on(s, 0U, 0x00000001U); /* ENTER_A */
     }
-    if ((uint32_t)s->n_inflight >= (uint32_t)INHIBITOR_MUTEX_MAX_INFLIGHT) {
+    if (s->cal_free == INHIBITOR_MUTEX_SLOT_NONE) { /* the calendar holds all in flight */
         return INHIBITOR_MUTEX_E_INFLIGHT_FULL;
     }
     finish = s->now + 3U;
-    s->n_inflight++;
     inhibitor_mutex_cal_push(s, finish, seq, 5U);
     inhibitor_mutex_emit(s, INHIBITOR_MUTEX_EV_START, seq, 5U, finish, 0U, 0U);
     return INHIBITOR_MUTEX_OK;
@@ -583,7 +580,6 @@ int inhibitor_mutex_init(inhibitor_mutex_t *net, const inhibitor_mutex_hooks_t *
     for (i = 0U; i < 1U; i++) {
         net->enabled[i] = 0U;
     }
-    net->n_inflight = 0U;
     for (i = 0U; i < INHIBITOR_MUTEX_CAL_BUCKETS; i++) {
         net->cal_head[i] = INHIBITOR_MUTEX_SLOT_NONE;
         net->cal_tail[i] = INHIBITOR_MUTEX_SLOT_NONE;
@@ -591,7 +587,7 @@ int inhibitor_mutex_init(inhibitor_mutex_t *net, const inhibitor_mutex_hooks_t *
     for (i = 0U; i < (uint32_t)INHIBITOR_MUTEX_MAX_INFLIGHT; i++) {
         net->slots[i].seq = 0U;
         net->slots[i].next = i + 1U < (uint32_t)INHIBITOR_MUTEX_MAX_INFLIGHT ? i + 1U : INHIBITOR_MUTEX_SLOT_NONE;
-        net->slots[i].rank = 0U;
+        net->slot_rank[i] = 0U;
     }
     net->cal_bits = 0U;
     net->cal_free = 0U;

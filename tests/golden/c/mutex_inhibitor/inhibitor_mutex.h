@@ -129,7 +129,6 @@ typedef struct inhibitor_mutex_inflight {
 typedef struct inhibitor_mutex_slot {
     uint32_t seq;
     uint32_t next;
-    uint8_t rank;
 } inhibitor_mutex_slot_t;
 
 #define INHIBITOR_MUTEX_CAL_BUCKETS 32U  /* delays 1 .. 31 go to the calendar, longer to the heap */
@@ -139,13 +138,13 @@ typedef struct inhibitor_mutex {
     inhibitor_mutex_tokens_t m[6];       /* the marking */
     inhibitor_mutex_tokens_t pending[6]; /* promised to capacity places by firings in flight */
     inhibitor_mutex_slot_t slots[INHIBITOR_MUTEX_MAX_INFLIGHT]; /* the calendar's entries, short delays */
+    uint8_t slot_rank[INHIBITOR_MUTEX_MAX_INFLIGHT]; /* and the rank of each one's transition */
     uint32_t cal_head[INHIBITOR_MUTEX_CAL_BUCKETS]; /* bucket finish % CAL_BUCKETS: FIFO in seq order */
     uint32_t cal_tail[INHIBITOR_MUTEX_CAL_BUCKETS];
     uint32_t cal_bits;    /* bit b set = bucket b not empty */
     uint32_t cal_free;    /* free list of slots */
     uint32_t enabled[1];   /* by rank: bit r set = transition of rank r enabled */
     uint8_t tied[6];     /* candidates of the top priority (policy RANDOM) */
-    uint32_t n_inflight;  /* heap + calendar; uint32_t: MAX_INFLIGHT may be raised with -D */
     inhibitor_mutex_tick_t now;
     uint32_t seq;
     uint32_t instant_starts;

@@ -250,7 +250,7 @@ static inline void producer_consumer_cal_push(producer_consumer_t *s, uint32_t f
     producer_consumer_slot_t *const e = &s->slots[k];
     s->cal_free = e->next;
     e->seq = seq;
-    e->rank = (uint8_t)r;
+    s->slot_rank[k] = (uint8_t)r;
     /* the last entry of a bucket is its tail: its `next` is not read */
     if ((s->cal_bits & bit) != 0U) {
         s->slots[s->cal_tail[b]].next = k;
@@ -285,7 +285,7 @@ static inline void producer_consumer_cal_pop(producer_consumer_t *s, uint32_t b,
     producer_consumer_slot_t *const e = &s->slots[k];
     r->finish = now;
     r->seq = e->seq;
-    r->rank = e->rank;
+    r->rank = s->slot_rank[k];
     if (k == s->cal_tail[b]) {
         s->cal_bits &= ~(1U << b);
     } else {
@@ -303,7 +303,6 @@ static inline bool producer_consumer_pop_due(producer_consumer_t *s, uint32_t no
         return false;
     }
     producer_consumer_cal_pop(s, b, now, r);
-    s->n_inflight--;
     return true;
 }
 
@@ -353,7 +352,7 @@ static int producer_consumer_start_0(producer_consumer_t *s)
     if ((uint32_t)s->m[3U] < 2U) {
         producer_consumer_off(s, 0U, 0x00000001U); /* PRODUCE */
     }
-    if ((uint32_t)s->n_inflight >= (uint32_t)PRODUCER_CONSUMER_MAX_INFLIGHT) {
+    if (s->cal_free == PRODUCER_CONSUMER_SLOT_NONE) { /* the calendar holds all in flight */
         return PRODUCER_CONSUMER_E_INFLIGHT_FULL;
     }
     /* buffer: 2 more promised */
@@ -362,7 +361,6 @@ static int producer_consumer_start_0(producer_consumer_t *s)
         producer_consumer_off(s, 0U, 0x00000001U); /* PRODUCE */
     }
     finish = s->now + 2U;
-    s->n_inflight++;
     producer_consumer_cal_push(s, finish, seq, 0U);
     producer_consumer_emit(s, PRODUCER_CONSUMER_EV_START, seq, 0U, finish, 0U, 0U);
     return PRODUCER_CONSUMER_OK;
@@ -409,11 +407,10 @@ static int producer_consumer_start_1(producer_consumer_t *s)
     if ((s->enabled[0U] & 0x00000001U) == 0U && ((uint32_t)s->m[0U] >= 1U && (uint32_t)s->m[3U] >= 2U && (uint32_t)s->m[2U] + s->pending[2U] <= 4U)) {
         producer_consumer_on(s, 0U, 0x00000001U); /* PRODUCE */
     }
-    if ((uint32_t)s->n_inflight >= (uint32_t)PRODUCER_CONSUMER_MAX_INFLIGHT) {
+    if (s->cal_free == PRODUCER_CONSUMER_SLOT_NONE) { /* the calendar holds all in flight */
         return PRODUCER_CONSUMER_E_INFLIGHT_FULL;
     }
     finish = s->now + 3U;
-    s->n_inflight++;
     producer_consumer_cal_push(s, finish, seq, 1U);
     producer_consumer_emit(s, PRODUCER_CONSUMER_EV_START, seq, 1U, finish, 0U, 0U);
     return PRODUCER_CONSUMER_OK;
@@ -511,7 +508,6 @@ int producer_consumer_init(producer_consumer_t *net, const producer_consumer_hoo
     for (i = 0U; i < 1U; i++) {
         net->enabled[i] = 0U;
     }
-    net->n_inflight = 0U;
     for (i = 0U; i < PRODUCER_CONSUMER_CAL_BUCKETS; i++) {
         net->cal_head[i] = PRODUCER_CONSUMER_SLOT_NONE;
         net->cal_tail[i] = PRODUCER_CONSUMER_SLOT_NONE;
@@ -519,7 +515,7 @@ int producer_consumer_init(producer_consumer_t *net, const producer_consumer_hoo
     for (i = 0U; i < (uint32_t)PRODUCER_CONSUMER_MAX_INFLIGHT; i++) {
         net->slots[i].seq = 0U;
         net->slots[i].next = i + 1U < (uint32_t)PRODUCER_CONSUMER_MAX_INFLIGHT ? i + 1U : PRODUCER_CONSUMER_SLOT_NONE;
-        net->slots[i].rank = 0U;
+        net->slot_rank[i] = 0U;
     }
     net->cal_bits = 0U;
     net->cal_free = 0U;

@@ -124,7 +124,6 @@ typedef struct producer_consumer_inflight {
 typedef struct producer_consumer_slot {
     uint32_t seq;
     uint32_t next;
-    uint8_t rank;
 } producer_consumer_slot_t;
 
 #define PRODUCER_CONSUMER_CAL_BUCKETS 32U  /* delays 1 .. 31 go to the calendar, longer to the heap */
@@ -134,13 +133,13 @@ typedef struct producer_consumer {
     producer_consumer_tokens_t m[5];       /* the marking */
     producer_consumer_tokens_t pending[5]; /* promised to capacity places by firings in flight */
     producer_consumer_slot_t slots[PRODUCER_CONSUMER_MAX_INFLIGHT]; /* the calendar's entries, short delays */
+    uint8_t slot_rank[PRODUCER_CONSUMER_MAX_INFLIGHT]; /* and the rank of each one's transition */
     uint32_t cal_head[PRODUCER_CONSUMER_CAL_BUCKETS]; /* bucket finish % CAL_BUCKETS: FIFO in seq order */
     uint32_t cal_tail[PRODUCER_CONSUMER_CAL_BUCKETS];
     uint32_t cal_bits;    /* bit b set = bucket b not empty */
     uint32_t cal_free;    /* free list of slots */
     uint32_t enabled[1];   /* by rank: bit r set = transition of rank r enabled */
     uint8_t tied[2];     /* candidates of the top priority (policy RANDOM) */
-    uint32_t n_inflight;  /* heap + calendar; uint32_t: MAX_INFLIGHT may be raised with -D */
     producer_consumer_tick_t now;
     uint32_t seq;
     uint32_t instant_starts;
