@@ -15,8 +15,9 @@
     python bench/bench_c.py --instructions  # instructions per firing (valgrind), repeatable
 
 ``--instructions`` counts with callgrind instead of timing: the difference between runs
-of 200000 and 100000 firings, divided by 100000, so start-up costs drop out.  Unlike
-times, the counts do not depend on the load of a shared machine.
+of 200000 and 100000 firings, divided by 100000, so start-up costs drop out (the
+interpreter: 10000 and 5000).  Unlike times, the counts do not depend on the load of a
+shared machine; the time ratio is their ratio times the C's higher instructions per cycle.
 """
 
 from __future__ import annotations
@@ -163,19 +164,73 @@ def _instructions(exe: Path, firings: int, policy: str) -> int:
     raise RuntimeError(f"no instruction count in: {res.stderr[-500:]}")
 
 
-def instructions(net, label: str, tmp: Path, policy: str, codes: tuple[str, ...]) -> None:  # type: ignore[no-untyped-def]
-    """Instructions per firing of the generated C under each firing code of ``codes``."""
+PY_RUN = """
+import sys
+sys.path.insert(0, {bench!r})
+from bench_c import ring
+import pnl
+from pnl.runtime.simulator import Simulator
+spec, policy, firings = sys.argv[1], sys.argv[2], int(sys.argv[3])
+net = ring(int(spec[5:]), 10) if spec.startswith("ring:") else pnl.load(spec)
+res = Simulator(net, policy=policy, seed=1).run(max_firings=firings)
+assert res.firings == firings, res.firings
+"""
+
+
+def _py_instructions(spec: str, policy: str, tmp: Path) -> float:
+    """The interpreter's instructions per firing on ``spec`` (``ring:N`` or a model path):
+    the difference of runs of 10000 and 5000 firings under callgrind, over 5000."""
+    script = tmp / "py_run.py"
+    script.write_text(PY_RUN.format(bench=str(ROOT / "bench")))
+    counts = []
+    for firings in (10_000, 5_000):
+        res = subprocess.run(
+            [
+                "valgrind",
+                "--tool=callgrind",
+                "--callgrind-out-file=/dev/null",
+                sys.executable,
+                str(script),
+                spec,
+                policy,
+                str(firings),
+            ],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        counts.append(
+            next(
+                int(x.split("refs:")[1].replace(",", ""))
+                for x in res.stderr.splitlines()
+                if "refs:" in x
+            )
+        )
+    return (counts[0] - counts[1]) / 5_000
+
+
+def instructions(  # type: ignore[no-untyped-def]
+    net, spec: str, label: str, tmp: Path, policy: str, codes: tuple[str, ...]
+) -> None:
+    """Instructions per firing of the generated C under each firing code of ``codes``, and
+    of the interpreter on the same net; the ratio is the interpreter's over the C's of the
+    form ``auto`` chooses."""
     from pnl.compiler.cgen import generate_c
     from pnl.compiler.cview import build_view
 
     cells = []
+    auto = build_view(net).firing_mode
+    counts: dict[str, float] = {}
     for code in codes:
         d = tmp / f"n{len(list(tmp.iterdir()))}"
         exe = compile_c(
             generate_c(net, prefix="bench", max_inflight=4096, firing_code=code), BENCH_MAIN, d, []
         )
         per = (_instructions(exe, 200_000, policy) - _instructions(exe, 100_000, policy)) / 100_000
+        counts[code] = per
         cells.append(f"{build_view(net, firing_code=code).firing_mode} {per:6.1f}")
+    py = _py_instructions(spec, policy, tmp)
+    cells.append(f"interpreter {py:7.0f} ({py / counts[auto]:.0f}x the {auto} C)")
     print(f"{label:<34} | instructions per firing: " + " | ".join(cells))
 
 
@@ -232,10 +287,11 @@ def main() -> int:
             every = ("inline", "shaped", "tables")
             for n in (10, 64, 1000, 10000):
                 codes = every if n <= 1000 else every[1:]  # no inline code for 10000
-                instructions(ring(n, 10), f"ring {n} places, 10 tokens", tmp, "order", codes)
+                label = f"ring {n} places, 10 tokens"
+                instructions(ring(n, 10), f"ring:{n}", label, tmp, "order", codes)
             for name in ("producer_consumer", "mutex_inhibitor"):
-                net = pnl.load(str(ROOT / "models" / f"{name}.pnl"))
-                instructions(net, f"{name} (random)", tmp, "random", every)
+                path = str(ROOT / "models" / f"{name}.pnl")
+                instructions(pnl.load(path), path, f"{name} (random)", tmp, "random", every)
             return 0
         sizes = (10, 64, 100, 1000) if args.quick else (10, 64, 100, 1000, 10000)
         c_n = 2_000_000 if args.quick else 20_000_000
