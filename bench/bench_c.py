@@ -1,7 +1,9 @@
 """Benchmark: the generated C against the interpreter, side by side in one run.
 
 1. Firings per second on the same nets (rings of timed transitions, the robot 3 net is
-   exercised by part 3), C compiled with ``-O2``, the interpreter without a trace.
+   exercised by part 3), C compiled with ``-O2``, the interpreter without a trace.  Both
+   are timed in CPU time of their process (``clock()``, ``time.process_time()``), so
+   other processes on a shared machine do not count against either.
 2. Step cost against net size: rings of 10 .. 10000 places with the same number of
    tokens, so every instant has the same work; the C cost per firing should stay flat.
    Each ring also with every firing code (``--firing-code inline|shaped|tables``; ``auto``
@@ -122,9 +124,9 @@ def rates(  # type: ignore[no-untyped-def]
     c_ns: list[list[float]] = [[] for _ in codes]
     for _ in range(repeat):
         sim = Simulator(net, policy=policy, seed=1)
-        t0 = time.perf_counter()
+        t0 = time.process_time()  # CPU time, as the C program's clock()
         res = sim.run(max_firings=py_firings)
-        py_ns.append((time.perf_counter() - t0) * 1e9 / max(res.firings, 1))
+        py_ns.append((time.process_time() - t0) * 1e9 / max(res.firings, 1))
         for k, exe in enumerate(exes):
             out = subprocess.run(
                 [str(exe), str(c_firings), policy], capture_output=True, text=True, check=True
@@ -246,25 +248,25 @@ def bench_fig8(tmp: Path, python_too: bool) -> None:
         files.update(generate_c(net, prefix=f"robot{i}"))
     host = (ROOT / "runtime" / "c" / "robot_host.c").read_text()
     exe = compile_c(files, host, tmp / "robot", [])
-    t0 = time.perf_counter()
     out = subprocess.run(
         [str(exe), "sweep", "7", *map(str, csvs)], capture_output=True, text=True, check=True
     )
-    c_secs = time.perf_counter() - t0
+    # the host's own clock() over the sweep (CSV reading included, process start not)
+    c_secs = float(out.stderr.strip().rsplit(":", 1)[1])
     runs = len(out.stdout.splitlines())
-    line = f"Fig. 8 sweep ({runs} runs): C {c_secs:7.3f} s wall ({out.stderr.strip()})"
+    line = f"Fig. 8 sweep ({runs} runs): C {c_secs:7.3f} s CPU"
     if python_too:
         from pnl.runtime.robot.components import read_csv
         from pnl.runtime.robot.run import run_robot
 
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         for path in csvs:
             comps = read_csv(path)
             for robot, sds in ((1, [None]), (2, [None]), (3, list(range(8)))):
                 for sd in sds:
                     run_robot(nets[robot], comps, sd)
-        py_secs = time.perf_counter() - t0
-        line += f" | Python {py_secs:7.2f} s | Python/C {py_secs / c_secs:6.0f}x"
+        py_secs = time.process_time() - t0
+        line += f" | Python {py_secs:7.2f} s CPU | Python/C {py_secs / c_secs:6.0f}x"
     print(line)
 
 

@@ -581,7 +581,7 @@ int main(int argc, char **argv)
                 bad |= run_one(3, argv[i], n, sd, 1);
             }
         }
-        fprintf(stderr, "sweep cpu seconds: %.3f\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
+        fprintf(stderr, "sweep cpu seconds: %.6f\n", (double)(clock() - t0) / CLOCKS_PER_SEC);
         return bad;
     }
     fprintf(stderr, "usage: robot_host run 1|2|3 FILE [SD [PCBS]] | robot_host sweep SDMAX FILE...\n");
