@@ -44,7 +44,8 @@ SHAPED_MAX_FUNCTIONS = 64
 # transitions, weighs 1840; a reader/writer mutex of 10 + 10, 40 transitions, 15570).
 MAX_CODE_WEIGHT = 4000
 # An enabled bitmap of up to this many 32-bit words is scanned by select; a longer one
-# keeps a summary bitmap of its non-empty words, updated with every bit.
+# keeps levels of summary (the non-empty words below) until the top level has at most
+# this many words, updated with every bit (_summary_levels).
 SCAN_MAX_WORDS = 4
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _C_KEYWORDS = frozenset(
