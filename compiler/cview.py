@@ -220,7 +220,6 @@ class CView:
     dep_ix_type: str
     max_inflight: int
     bitmap_words: int
-    summary_words: int  # all levels' words (summary_levels)
     summary_levels: tuple[CLevel, ...]  # empty: select scans the bitmap; else the top is scanned
     any_capacity: bool
     any_timed: bool
@@ -268,6 +267,11 @@ class CView:
     def summarised(self) -> bool:
         """A summary of the non-empty words is kept (else select scans the words)."""
         return bool(self.summary_levels)
+
+    @property
+    def summary_words(self) -> int:
+        """The words of all summary levels together (the length of summary[])."""
+        return max(1, sum(lv.words for lv in self.summary_levels))
 
     @property
     def summary_top(self) -> CLevel:
@@ -702,7 +706,6 @@ def build_view(
         dep_ix_type=uint_type(max(len(deps.items), 1)),
         max_inflight=inflight,
         bitmap_words=words,
-        summary_words=max(1, sum(lv.words for lv in levels)),
         summary_levels=levels,
         any_capacity=any_capacity,
         any_timed=bool(timed),
