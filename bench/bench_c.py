@@ -11,6 +11,10 @@
    one pays.
 3. The Fig. 8 sweep (3 lists x (Robot 1, Robot 2, Robot 3 with SD 0..7)): the C host
    ``runtime/c/robot_host.c`` against ``pnl.runtime.robot.run_robot``.
+4. Nets nobody here wrote: models of the corpus (``$PNL_CORPUS``, else
+   ``../shared/corpus``; skipped when absent) with 72 to 1111 transitions, untimed, so
+   every firing is in one instant (both sides get the same raised zeno bound), policy
+   random.  Their places are read by many transitions: a firing re-checks dozens.
 
     python bench/bench_c.py                 # all parts (about two minutes)
     python bench/bench_c.py --quick         # smaller sizes, no Fig. 8 in Python
@@ -25,6 +29,7 @@ shared machine; the time ratio is their ratio times the C's higher instructions 
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import statistics
 import subprocess
@@ -34,6 +39,16 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+CORPUS = Path(os.environ.get("PNL_CORPUS", ROOT.parent / "shared" / "corpus"))
+# MCC models of the corpus (72 .. 1111 transitions; ``auto`` picks inline, shaped or tables)
+CORPUS_NETS = (
+    "DrinkVendingMachine-PT-02",
+    "Peterson-PT-2",
+    "Anderson-PT-04",
+    "SharedMemory-PT-000010",
+    "TokenRing-PT-010",
+)
+ZENO_OFF = 1 << 30  # the zeno bound for untimed nets, on both sides
 REPEAT = 3  # rounds of each measurement (the median is printed, the range beside it)
 
 BENCH_MAIN = r"""
@@ -98,6 +113,14 @@ def compile_c(files: dict[str, str], main_c: str, out: Path, extra: list[str]) -
     return exe
 
 
+def _zeno_flags(zeno: int | None) -> list[str]:
+    return [] if zeno is None else [f"-DBENCH_MAX_FIRINGS_PER_INSTANT={zeno}UL"]
+
+
+def _zeno_args(zeno: int | None) -> dict[str, int]:
+    return {} if zeno is None else {"max_firings_per_instant": zeno}
+
+
 def rates(  # type: ignore[no-untyped-def]
     net,
     label: str,
@@ -107,10 +130,12 @@ def rates(  # type: ignore[no-untyped-def]
     policy: str,
     codes: tuple[str, ...] = ("auto",),
     repeat: int = REPEAT,
+    zeno: int | None = None,
 ) -> None:
     """Firings per second of the interpreter and of the generated C (each firing code of
     ``codes``), ``repeat`` rounds of the interpreter then each C program right after it;
-    one line a code: the medians and the range of the per-round ratios."""
+    one line a code: the medians and the range of the per-round ratios.  ``zeno``: the
+    firings allowed in one instant on both sides (untimed nets), else the default."""
     from pnl.compiler.cgen import generate_c
     from pnl.compiler.cview import build_view
     from pnl.runtime.simulator import Simulator
@@ -119,11 +144,11 @@ def rates(  # type: ignore[no-untyped-def]
     for code in codes:
         d = tmp / f"n{len(list(tmp.iterdir()))}"
         files = generate_c(net, prefix="bench", max_inflight=4096, firing_code=code)
-        exes.append(compile_c(files, BENCH_MAIN, d, []))
+        exes.append(compile_c(files, BENCH_MAIN, d, _zeno_flags(zeno)))
     py_ns: list[float] = []
     c_ns: list[list[float]] = [[] for _ in codes]
     for _ in range(repeat):
-        sim = Simulator(net, policy=policy, seed=1)
+        sim = Simulator(net, policy=policy, seed=1, **_zeno_args(zeno))
         t0 = time.process_time()  # CPU time, as the C program's clock()
         res = sim.run(max_firings=py_firings)
         py_ns.append((time.process_time() - t0) * 1e9 / max(res.firings, 1))
@@ -169,17 +194,17 @@ def _instructions(exe: Path, firings: int, policy: str) -> int:
 PY_RUN = """
 import sys
 sys.path.insert(0, {bench!r})
-from bench_c import ring
-import pnl
+from bench_c import load_net, ring
 from pnl.runtime.simulator import Simulator
-spec, policy, firings = sys.argv[1], sys.argv[2], int(sys.argv[3])
-net = ring(int(spec[5:]), 10) if spec.startswith("ring:") else pnl.load(spec)
-res = Simulator(net, policy=policy, seed=1).run(max_firings=firings)
+spec, policy, firings, zeno = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
+net = ring(int(spec[5:]), 10) if spec.startswith("ring:") else load_net(spec)
+more = {{"max_firings_per_instant": int(zeno)}} if zeno != "-" else {{}}
+res = Simulator(net, policy=policy, seed=1, **more).run(max_firings=firings)
 assert res.firings == firings, res.firings
 """
 
 
-def _py_instructions(spec: str, policy: str, tmp: Path) -> float:
+def _py_instructions(spec: str, policy: str, tmp: Path, zeno: int | None = None) -> float:
     """The interpreter's instructions per firing on ``spec`` (``ring:N`` or a model path):
     the difference of runs of 10000 and 5000 firings under callgrind, over 5000."""
     script = tmp / "py_run.py"
@@ -196,6 +221,7 @@ def _py_instructions(spec: str, policy: str, tmp: Path) -> float:
                 spec,
                 policy,
                 str(firings),
+                "-" if zeno is None else str(zeno),
             ],
             capture_output=True,
             text=True,
@@ -212,7 +238,13 @@ def _py_instructions(spec: str, policy: str, tmp: Path) -> float:
 
 
 def instructions(  # type: ignore[no-untyped-def]
-    net, spec: str, label: str, tmp: Path, policy: str, codes: tuple[str, ...]
+    net,
+    spec: str,
+    label: str,
+    tmp: Path,
+    policy: str,
+    codes: tuple[str, ...],
+    zeno: int | None = None,
 ) -> None:
     """Instructions per firing of the generated C under each firing code of ``codes``, and
     of the interpreter on the same net; the ratio is the interpreter's over the C's of the
@@ -226,12 +258,15 @@ def instructions(  # type: ignore[no-untyped-def]
     for code in codes:
         d = tmp / f"n{len(list(tmp.iterdir()))}"
         exe = compile_c(
-            generate_c(net, prefix="bench", max_inflight=4096, firing_code=code), BENCH_MAIN, d, []
+            generate_c(net, prefix="bench", max_inflight=4096, firing_code=code),
+            BENCH_MAIN,
+            d,
+            _zeno_flags(zeno),
         )
         per = (_instructions(exe, 200_000, policy) - _instructions(exe, 100_000, policy)) / 100_000
         counts[code] = per
         cells.append(f"{build_view(net, firing_code=code).firing_mode} {per:6.1f}")
-    py = _py_instructions(spec, policy, tmp)
+    py = _py_instructions(spec, policy, tmp, zeno)
     cells.append(f"interpreter {py:7.0f} ({py / counts[auto]:.0f}x the {auto} C)")
     print(f"{label:<34} | instructions per firing: " + " | ".join(cells))
 
@@ -294,6 +329,9 @@ def main() -> int:
             for name in ("producer_consumer", "mutex_inhibitor"):
                 path = str(ROOT / "models" / f"{name}.pnl")
                 instructions(pnl.load(path), path, f"{name} (random)", tmp, "random", every)
+            for name, path in corpus_nets():
+                label = f"{name} (corpus, random)"
+                instructions(load_net(path), path, label, tmp, "random", every, ZENO_OFF)
             return 0
         sizes = (10, 64, 100, 1000) if args.quick else (10, 64, 100, 1000, 10000)
         c_n = 2_000_000 if args.quick else 20_000_000
@@ -314,7 +352,33 @@ def main() -> int:
             rates(net, name, c_n, py_n, tmp, "random")
         print("-- Fig. 8")
         bench_fig8(tmp, python_too=not args.quick)
+        print("-- models of the corpus (untimed, policy random), every firing code")
+        every = ("auto", "inline", "shaped", "tables")
+        for name, path in corpus_nets():
+            net = load_net(path)
+            label = f"{name} ({len(net.transitions)} transitions)"
+            rates(net, label, c_n // 10, py_n // 10, tmp, "random", every, zeno=ZENO_OFF)
     return 0
+
+
+def load_net(path: str):  # type: ignore[no-untyped-def]
+    """A ``.pnl`` model or a PNML file of the corpus."""
+    if path.endswith(".pnml"):
+        from pnl.compiler.pnml_read import load_pnml
+
+        return load_pnml(path)
+    import pnl
+
+    return pnl.load(path)
+
+
+def corpus_nets() -> list[tuple[str, str]]:
+    """(name, path) of the corpus models the bench runs; none if the corpus is absent."""
+    paths = [(n, CORPUS / "mcc" / n / "model.pnml") for n in CORPUS_NETS]
+    if not all(p.is_file() for _, p in paths):
+        print(f"-- no corpus at {CORPUS} (set PNL_CORPUS): its models are skipped")
+        return []
+    return [(n, str(p)) for n, p in paths]
 
 
 if __name__ == "__main__":

@@ -17,8 +17,9 @@ The rule needs the enabled bitmap to be right before each change, so changes
 are applied one place at a time, each followed by its re-checks.
 
 A place with more than :data:`MAX_INLINE_DEPENDENTS` dependents is re-checked
-through the generic table walk (``touch``) instead, which keeps the generated
-code linear in the size of the net.
+through the generic table walk instead (``touch_less`` after a decrease, which
+tests only what a decrease can change; ``touch_more``, the full check, after an
+increase), which keeps the generated code linear in the size of the net.
 
 :func:`firings` returns one :class:`CFiring` a transition: the C expressions
 and constants the template ``fire_inline.c.j2`` prints (it does no arithmetic),
@@ -98,7 +99,7 @@ class CChange:
     weight: int
     capacity: bool  # the place has a capacity (pending[] is kept for it)
     overflow_above: int | None  # produce: m[p] above this overflows; None: always overflows
-    touch: bool  # too many dependents: the generic table-driven re-check
+    touch: str  # too many dependents: the table walk, "less" or "more" (else "")
     rechecks: tuple[CRecheck, ...]  # one a dependent
 
     @property
@@ -310,10 +311,13 @@ def _rechecks(
     p: int,
     w: int,
     move: tuple[int, int],
-) -> tuple[bool, tuple[CRecheck, ...]]:
-    """The re-checks after place ``p`` changed by ``w`` as ``move`` says; or (True, ()): touch."""
+) -> tuple[str, tuple[CRecheck, ...]]:
+    """The re-checks after place ``p`` changed by ``w`` as ``move`` says; or, with too many
+    dependents, the table walk for the direction of the change (``less``/``more``) and none."""
     if len(deps[p]) > MAX_INLINE_DEPENDENTS:
-        return True, ()
+        # every move is one-way: m and m + pending do not change in opposite directions
+        assert min(move) >= 0 or max(move) <= 0, move
+        return ("less" if max(move) <= 0 else "more"), ()
     # after m[p] += w, m[p] >= w is known
     has = (p, w) if move[0] > 0 else (-1, 0)
     out = []
@@ -341,7 +345,7 @@ def _rechecks(
             out.append(CRecheck("enable", bit, full))
         else:
             out.append(CRecheck("full", bit, full))
-    return False, tuple(out)
+    return "", tuple(out)
 
 
 def _changes(

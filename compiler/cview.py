@@ -198,6 +198,9 @@ class CView:
     post_consumed: tuple[int, ...]  # per post arc: pre weight of the same transition there
     dep_start: tuple[int, ...]
     dep: tuple[int, ...]  # per place: transitions whose enabling depends on it
+    dep_need: tuple[int, ...]  # by dependency: the tokens the dependent needs there (0: none)
+    dep_wake: tuple[int, ...]  # by dependency: 1 if fewer tokens there can enable it
+    dep_need_type: str
     initial: tuple[int, ...]
     cap: tuple[int, ...]
     has_cap: tuple[int, ...]
@@ -629,11 +632,17 @@ def build_view(
         for field, (role, params, users, _span) in sorted(hooks.items())
     )
     deps_rows: list[list[tuple[int, int]]] = [[] for _ in net.places]
+    dep_wake_rows: list[list[int]] = [[] for _ in net.places]
     for t in net.transitions:
-        touched = {q for q, _ in t.pre} | {q for q, _ in t.read} | {q for q, _ in t.inhibit}
-        touched |= {q for q, _ in t.post if net.places[q].capacity is not None}
-        for q in sorted(touched):
-            deps_rows[q].append((t.index, 0))
+        need: dict[int, int] = {}
+        for q, w in (*t.pre, *t.read):
+            need[q] = max(need.get(q, 0), w)
+        # the conditions that fewer tokens on q can make true: an inhibitor, a capacity
+        wake = {q for q, _ in t.inhibit}
+        wake |= {q for q, _ in t.post if net.places[q].capacity is not None}
+        for q in sorted(set(need) | wake):
+            deps_rows[q].append((t.index, need.get(q, 0)))
+            dep_wake_rows[q].append(int(q in wake))
     timed = [t for t in net.transitions if not t.timing.is_immediate]
     if max_inflight is not None and not 1 <= max_inflight <= 0xFFFF:
         diags.error(net.origin, f"max_inflight {max_inflight} must be in 1 .. 65535")
@@ -684,6 +693,9 @@ def build_view(
         post_consumed=_padded(consumed),
         dep_start=deps.start,
         dep=_padded(deps.items),
+        dep_need=_padded(deps.weights),
+        dep_wake=_padded([x for row in dep_wake_rows for x in row]),
+        dep_need_type=uint_type(max(deps.weights, default=1)),
         initial=_padded([p.initial for p in net.places]),
         cap=_padded([p.capacity or 0 for p in net.places]),
         has_cap=_padded([int(p.capacity is not None) for p in net.places]),

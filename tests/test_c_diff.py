@@ -154,7 +154,8 @@ def test_a_place_with_many_dependents_matches(code: str) -> None:
         b.transition(f"T{i}", timing=Timing(TimingKind.FIXED, delay=1 + i % 4), **use)  # type: ignore[arg-type]
     net = b.build()
     if code == "inline":  # SHARED's re-checks go through the table walk
-        assert "shared_touch(s, 0U);" in generate_c(net, firing_code=code)["shared.c"]
+        text = generate_c(net, firing_code=code)["shared.c"]
+        assert "shared_touch_less(s, 0U);" in text and "shared_touch_more(s, 0U);" in text
     schedule = [(t, "inject", 1, 1) for t in range(0, 60, 3)]
     exe = c_program(net, schedule, firing_code=code)
     for seed in range(3):

@@ -88,6 +88,14 @@ static const uint8_t hooked_dep_start[5] = {
 static const uint8_t hooked_dep[5] = {
     0, 0, 0, 1, 0
 };
+/* For each dependent: the tokens it needs on the place (pre and read arcs; 0: none), and
+ * whether fewer tokens there can enable it (an inhibitor arc, or a capacity it fills). */
+static const uint8_t hooked_dep_need[5] = {
+    1, 1, 0, 2, 0
+};
+static const uint8_t hooked_dep_wake[5] = {
+    0, 0, 1, 0, 1
+};
 
 /* Transitions: rank (0 = chosen first), the inverse table, priority by rank, timing. */
 static const uint8_t hooked_rank[2] = {
@@ -224,8 +232,30 @@ static inline void hooked_recheck(hooked_t *s, uint32_t t)
     }
 }
 
-/* m[p] or pending[p] changed: re-check the transitions that depend on place p. */
-static inline void hooked_touch(hooked_t *s, uint32_t p)
+/* m[p] or pending[p] fell: re-check the dependents of place p that this can change.  An
+ * enabled one can only lose a pre or read arc (one comparison); a disabled one can only
+ * gain an inhibitor or capacity condition (the full check). */
+static inline void hooked_touch_less(hooked_t *s, uint32_t p)
+{
+    uint32_t i;
+    for (i = hooked_dep_start[p]; i < hooked_dep_start[p + 1U]; i++) {
+        const uint32_t u = hooked_dep[i];
+        const uint32_t r = hooked_rank[u];
+        const uint32_t bit = (uint32_t)1U << (r & 31U);
+        if ((s->enabled[r >> 5] & bit) != 0U) {
+            if ((uint32_t)s->m[p] < (uint32_t)hooked_dep_need[i]) {
+                hooked_off(s, r >> 5, bit);
+            }
+        } else if (hooked_dep_wake[i] != 0U) {
+            hooked_recheck(s, u);
+        }
+    }
+}
+
+/* m[p] or pending[p] grew: the full check of every dependent of place p.  (Testing first
+ * which ones the growth can change, as touch_less does, took more instructions than it
+ * saved on the models of the corpus: most of them had to be checked anyway.) */
+static inline void hooked_touch_more(hooked_t *s, uint32_t p)
 {
     uint32_t i;
     for (i = hooked_dep_start[p]; i < hooked_dep_start[p + 1U]; i++) {
@@ -803,7 +833,7 @@ int hooked_inject(hooked_t *net, hooked_place_t place, uint32_t count)
         return HOOKED_E_CAPACITY;
     }
     net->m[p] = (uint16_t)(net->m[p] + count);
-    hooked_touch(net, p);
+    hooked_touch_more(net, p);
     net->host_changed = 1U;
     if (net->busy == 0U) {
         net->fresh = 1U;
@@ -836,7 +866,7 @@ int hooked_take(hooked_t *net, hooked_place_t place, uint32_t max,
     k = net->m[p] < max ? (uint32_t)net->m[p] : max;
     if (k > 0U) {
         net->m[p] = (uint16_t)(net->m[p] - k);
-        hooked_touch(net, p);
+        hooked_touch_less(net, p);
         net->host_changed = 1U;
         if (net->busy == 0U) {
             net->fresh = 1U;

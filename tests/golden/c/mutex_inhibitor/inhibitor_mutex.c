@@ -66,6 +66,14 @@ static const uint8_t inhibitor_mutex_dep_start[7] = {
 static const uint8_t inhibitor_mutex_dep[9] = {
     0, 1, 4, 2, 4, 3, 4, 1, 5
 };
+/* For each dependent: the tokens it needs on the place (pre and read arcs; 0: none), and
+ * whether fewer tokens there can enable it (an inhibitor arc, or a capacity it fills). */
+static const uint8_t inhibitor_mutex_dep_need[9] = {
+    1, 1, 0, 1, 0, 1, 1, 0, 1
+};
+static const uint8_t inhibitor_mutex_dep_wake[9] = {
+    0, 0, 1, 0, 1, 0, 0, 1, 0
+};
 
 /* Transitions: rank (0 = chosen first), the inverse table, priority by rank, timing. */
 static const uint8_t inhibitor_mutex_rank[6] = {
@@ -188,8 +196,30 @@ static inline void inhibitor_mutex_recheck(inhibitor_mutex_t *s, uint32_t t)
     }
 }
 
-/* m[p] or pending[p] changed: re-check the transitions that depend on place p. */
-static inline void inhibitor_mutex_touch(inhibitor_mutex_t *s, uint32_t p)
+/* m[p] or pending[p] fell: re-check the dependents of place p that this can change.  An
+ * enabled one can only lose a pre or read arc (one comparison); a disabled one can only
+ * gain an inhibitor or capacity condition (the full check). */
+static inline void inhibitor_mutex_touch_less(inhibitor_mutex_t *s, uint32_t p)
+{
+    uint32_t i;
+    for (i = inhibitor_mutex_dep_start[p]; i < inhibitor_mutex_dep_start[p + 1U]; i++) {
+        const uint32_t u = inhibitor_mutex_dep[i];
+        const uint32_t r = inhibitor_mutex_rank[u];
+        const uint32_t bit = (uint32_t)1U << (r & 31U);
+        if ((s->enabled[r >> 5] & bit) != 0U) {
+            if ((uint32_t)s->m[p] < (uint32_t)inhibitor_mutex_dep_need[i]) {
+                inhibitor_mutex_off(s, r >> 5, bit);
+            }
+        } else if (inhibitor_mutex_dep_wake[i] != 0U) {
+            inhibitor_mutex_recheck(s, u);
+        }
+    }
+}
+
+/* m[p] or pending[p] grew: the full check of every dependent of place p.  (Testing first
+ * which ones the growth can change, as touch_less does, took more instructions than it
+ * saved on the models of the corpus: most of them had to be checked anyway.) */
+static inline void inhibitor_mutex_touch_more(inhibitor_mutex_t *s, uint32_t p)
 {
     uint32_t i;
     for (i = inhibitor_mutex_dep_start[p]; i < inhibitor_mutex_dep_start[p + 1U]; i++) {
@@ -719,7 +749,7 @@ int inhibitor_mutex_inject(inhibitor_mutex_t *net, inhibitor_mutex_place_t place
         return INHIBITOR_MUTEX_E_CAPACITY;
     }
     net->m[p] = (uint16_t)(net->m[p] + count);
-    inhibitor_mutex_touch(net, p);
+    inhibitor_mutex_touch_more(net, p);
     net->host_changed = 1U;
     if (net->busy == 0U) {
         net->fresh = 1U;
@@ -752,7 +782,7 @@ int inhibitor_mutex_take(inhibitor_mutex_t *net, inhibitor_mutex_place_t place, 
     k = net->m[p] < max ? (uint32_t)net->m[p] : max;
     if (k > 0U) {
         net->m[p] = (uint16_t)(net->m[p] - k);
-        inhibitor_mutex_touch(net, p);
+        inhibitor_mutex_touch_less(net, p);
         net->host_changed = 1U;
         if (net->busy == 0U) {
             net->fresh = 1U;

@@ -70,6 +70,14 @@ static const uint8_t producer_consumer_dep_start[6] = {
 static const uint8_t producer_consumer_dep[5] = {
     0, 1, 0, 1, 0
 };
+/* For each dependent: the tokens it needs on the place (pre and read arcs; 0: none), and
+ * whether fewer tokens there can enable it (an inhibitor arc, or a capacity it fills). */
+static const uint8_t producer_consumer_dep_need[5] = {
+    1, 1, 0, 3, 2
+};
+static const uint8_t producer_consumer_dep_wake[5] = {
+    0, 0, 1, 0, 0
+};
 
 /* Transitions: rank (0 = chosen first), the inverse table, priority by rank, timing. */
 static const uint8_t producer_consumer_rank[2] = {
@@ -188,8 +196,30 @@ static inline void producer_consumer_recheck(producer_consumer_t *s, uint32_t t)
     }
 }
 
-/* m[p] or pending[p] changed: re-check the transitions that depend on place p. */
-static inline void producer_consumer_touch(producer_consumer_t *s, uint32_t p)
+/* m[p] or pending[p] fell: re-check the dependents of place p that this can change.  An
+ * enabled one can only lose a pre or read arc (one comparison); a disabled one can only
+ * gain an inhibitor or capacity condition (the full check). */
+static inline void producer_consumer_touch_less(producer_consumer_t *s, uint32_t p)
+{
+    uint32_t i;
+    for (i = producer_consumer_dep_start[p]; i < producer_consumer_dep_start[p + 1U]; i++) {
+        const uint32_t u = producer_consumer_dep[i];
+        const uint32_t r = producer_consumer_rank[u];
+        const uint32_t bit = (uint32_t)1U << (r & 31U);
+        if ((s->enabled[r >> 5] & bit) != 0U) {
+            if ((uint32_t)s->m[p] < (uint32_t)producer_consumer_dep_need[i]) {
+                producer_consumer_off(s, r >> 5, bit);
+            }
+        } else if (producer_consumer_dep_wake[i] != 0U) {
+            producer_consumer_recheck(s, u);
+        }
+    }
+}
+
+/* m[p] or pending[p] grew: the full check of every dependent of place p.  (Testing first
+ * which ones the growth can change, as touch_less does, took more instructions than it
+ * saved on the models of the corpus: most of them had to be checked anyway.) */
+static inline void producer_consumer_touch_more(producer_consumer_t *s, uint32_t p)
 {
     uint32_t i;
     for (i = producer_consumer_dep_start[p]; i < producer_consumer_dep_start[p + 1U]; i++) {
@@ -647,7 +677,7 @@ int producer_consumer_inject(producer_consumer_t *net, producer_consumer_place_t
         return PRODUCER_CONSUMER_E_CAPACITY;
     }
     net->m[p] = (uint16_t)(net->m[p] + count);
-    producer_consumer_touch(net, p);
+    producer_consumer_touch_more(net, p);
     net->host_changed = 1U;
     if (net->busy == 0U) {
         net->fresh = 1U;
@@ -680,7 +710,7 @@ int producer_consumer_take(producer_consumer_t *net, producer_consumer_place_t p
     k = net->m[p] < max ? (uint32_t)net->m[p] : max;
     if (k > 0U) {
         net->m[p] = (uint16_t)(net->m[p] - k);
-        producer_consumer_touch(net, p);
+        producer_consumer_touch_less(net, p);
         net->host_changed = 1U;
         if (net->busy == 0U) {
             net->fresh = 1U;
