@@ -25,7 +25,9 @@ increase), which keeps the generated code linear in the size of the net.
 and constants the template ``fire_inline.c.j2`` prints (it does no arithmetic),
 with the numbers written in.  ``shaped=True`` writes the transition's own numbers
 (place and transition indices, bitmap words and masks, fixed delays, capacity
-room) as ``P[i]``, read from a constant parameter block, and returns the block:
+room) as ``P[i]``, read from a constant parameter block, and returns the block
+(the transition's own bit and rank come from its rank, the function's argument
+``r``, instead):
 transitions whose code is then the same text share one function (a *shape*;
 the ring of ``bench/bench_c.py`` has one), so a large regular net gets fast code
 that still fits in the instruction cache.  Weights stay constants (structure).
@@ -39,8 +41,10 @@ that still fits in the instruction cache.  Weights stay constants (structure).
 >>> [(r.how, r.bit.transition) for r in f[0].produce_now[0].rechecks]
 [('enable', 1)]
 >>> g, params = firings(b.build(), "uint8_t", 255, {0: 0, 1: 1}, shaped=True)[0]
->>> g.consume[0].rechecks[0].cond, params  # index, A, T's mask, U's, B (one word: 0)
-('(uint32_t)s->m[P[1]] < 1U', (0, 0, 1, 2, 1))
+>>> g.consume[0].rechecks[0].cond, params  # index, A, U's mask, B (one word: 0)
+('(uint32_t)s->m[P[1]] < 1U', (0, 0, 2, 1))
+>>> g.consume[0].rechecks[0].bit.mask  # T's own bit: from its rank, the argument r
+'((uint32_t)1U << (r & 31U))'
 """
 
 from __future__ import annotations
@@ -175,8 +179,9 @@ class _Values:
     the same thing is one parameter and equal numbers of different things are not.
     """
 
-    def __init__(self, shaped: bool) -> None:
+    def __init__(self, shaped: bool, own: int = -1) -> None:
         self.shaped = shaped
+        self.own = own  # shaped: the transition whose code it is (its rank is the argument r)
         self.params: list[int] = []
         self.keys: dict[tuple[str, object], int] = {}
 
@@ -230,6 +235,9 @@ class _Conditions:
         r = self.rank[u.index]
         # with one bitmap word the word is 0 for every transition: a constant, even shaped
         one_word = len(self.net.transitions) <= 32
+        if vals.shaped and u.index == vals.own:  # its own bit: from the rank argument r
+            word = "0U" if one_word else "(r >> 5)"
+            return CBit(-1, "", word, "((uint32_t)1U << (r & 31U))", True)
         word = "0U" if one_word else vals("word", u.index, r >> 5, f"{r >> 5}U")
         mask = vals("mask", u.index, 1 << (r & 31), f"0x{1 << (r & 31):08X}U")
         return CBit(-1 if vals.shaped else u.index, vals.comment(u.name), word, mask, vals.shaped)
@@ -371,7 +379,7 @@ def firing(
     shaped: bool,
 ) -> tuple[CFiring, tuple[int, ...]]:
     """The code of transition ``t`` and its parameter block (empty unless ``shaped``)."""
-    vals = _Values(shaped)
+    vals = _Values(shaped, t.index)
     net = c.net
     tm = t.timing
     kind = tm.kind
@@ -386,7 +394,7 @@ def firing(
         short = tm.high < CAL_BUCKETS
     index = vals("index", t.index, t.index, f"{t.index}U")
     r = c.rank[t.index]
-    key = index if r == t.index else vals("key", t.index, r, f"{r}U")
+    key = "r" if shaped else index if r == t.index else f"{r}U"
     capacity_post = tuple((p, w) for p, w in t.post if net.places[p].capacity is not None)
     fixed = tm.delay if kind is TimingKind.FIXED else 0
     f = CFiring(

@@ -285,7 +285,8 @@ def test_firing_code_choice() -> None:
     c_shaped = generate_c(small, firing_code="shaped")["chain.c"]
     c_tables = generate_c(small, firing_code="tables")["chain.c"]
     assert "static int chain_start_0(chain_t *s)" in c_inline
-    assert "static int chain_start_s0(chain_t *s, const uint32_t *restrict P)" in c_shaped
+    shaped_sig = "static int chain_start_s0(chain_t *s, const uint32_t *restrict P, uint32_t r)"
+    assert shaped_sig in c_shaped
     assert "chain_start_s2" not in c_shaped and "chain_params[" in c_shaped
     assert "chain_start_0" not in c_tables and "chain_post_start" in c_tables
     with pytest.raises(pnl.PnlError, match="firing code 'fast'"):
@@ -311,12 +312,14 @@ def test_shaped_parameters_are_laid_out_by_rank() -> None:
     assert v.by_rank[:n] == tuple(range(n - 1, -1, -1))
     stride = v.param_stride
     assert stride > 0 and len(v.params) == n * stride
-    # P[0] is the transition's index, and the rank (its key) is a parameter of its own
+    # P[0] is the transition's index; the rank is the functions' argument r, not a parameter
     assert [v.params[r * stride] for r in range(n)] == list(v.by_rank[:n])
-    for r in range(n):
-        assert r in v.params[r * stride + 1 : (r + 1) * stride]
     c = generate_c(b.build(), firing_code="shaped")["ring.c"]
     assert f"(&ring_params[(r) * {stride}U])" in c and "ring_param_start[" not in c
+    assert "ring_cal_push(s, finish, seq, r);" in c
+    # the transition's own bit comes from r too; one shape is called directly, no table
+    assert "ring_off(s, 0U, ((uint32_t)1U << (r & 31U)));" in c
+    assert "return ring_start_s0(s, RING_PARAMS(r), r);" in c and "ring_start_fn" not in c
     # two shapes with blocks of different lengths: the blocks are found through a table
     chain = build_view(_chain(4), firing_code="shaped")
     assert chain.param_stride == 0 and len(chain.param_start) == 5
