@@ -329,7 +329,11 @@ def _rechecks(
     # after m[p] += w, m[p] >= w is known
     has = (p, w) if move[0] > 0 else (-1, 0)
     out = []
-    for ui in deps[p]:
+    # shaped: the transition's own re-check first (its bit is written from r, not a
+    # parameter, so where it stood would split shapes); each re-check only sets its own
+    # bit, so their order does not change the result
+    order = sorted(deps[p], key=lambda ui: ui != vals.own) if vals.shaped else deps[p]
+    for ui in order:
         u = c.net.transitions[ui]
         eff = _effects(c, vals, u, p, w, move)
         if not eff:

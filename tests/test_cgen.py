@@ -335,15 +335,34 @@ def test_auto_does_not_inline_code_that_grows_too_big() -> None:
     shared = {f"S{k}": 1 for k in range(10)}
     for k in range(10):
         b.place(f"S{k}", 1)
-    for i in range(15):
-        b.place(f"A{i}", 1)
-        b.transition(f"T{i}", pre={**shared, f"A{i}": 1}, post={**shared, f"A{i}": 1})
+    for i in range(15):  # weights are part of a shape: each transition its own
+        b.place(f"A{i}", i + 1)
+        b.transition(f"T{i}", pre={**shared, f"A{i}": i + 1}, post={**shared, f"A{i}": i + 1})
     net = b.build()
     inline = build_view(net, firing_code="inline")
     assert sum(code_weight(fn.f) for fn in inline.fire_functions) > MAX_CODE_WEIGHT
     shaped = build_view(net, firing_code="shaped")  # each its own shape: no smaller
+    assert len(shaped.fire_functions) == 15
     assert sum(code_weight(fn.f) for fn in shaped.fire_functions) > MAX_CODE_WEIGHT
     assert build_view(net).firing_mode == "tables"
+
+
+def test_shaped_code_merges_transitions_that_differ_in_where_they_stand() -> None:
+    """15 transitions that each re-check all 15 after changing the shared places: the own
+    bit is written from the rank r, and the own re-check comes first, so the order of the
+    dependents (where each transition stands among them) does not split shapes."""
+    b = NetBuilder("heavy")
+    shared = {f"S{k}": 1 for k in range(10)}
+    for k in range(10):
+        b.place(f"S{k}", 1)
+    for i in range(15):
+        b.place(f"A{i}", 1)
+        b.transition(f"T{i}", pre={**shared, f"A{i}": 1}, post={**shared, f"A{i}": 1})
+    net = b.build()
+    v = build_view(net, firing_code="shaped")
+    assert len(v.fire_functions) == 1
+    c = generate_c(net, firing_code="shaped")["heavy.c"]
+    assert "return heavy_start_s0(s, HEAVY_PARAMS(r), r);" in c
 
 
 def test_inline_rechecks_go_one_way_where_they_can() -> None:
