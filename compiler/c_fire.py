@@ -2,32 +2,27 @@
 
 The generated C gives every transition its own start function (and, when it can
 be in flight, its own end function) with the arcs written in as constants, so a
-firing walks no arc table.  After each change of one place -- its marking, or the
-tokens promised to a capacity place by firings in flight -- the transitions whose
-enabling depends on that place are re-checked, and only in the direction the
-change can move them.  Take ``u`` with a pre or read arc on ``p``: when ``m[p]``
-falls, ``u`` can only lose its enabling, and since nothing else that ``u``
-depends on changed, it is disabled exactly when ``m[p]`` is now below the arc's
-weight -- one comparison, not a full check.  When ``m[p]`` rises, ``u`` can only
-gain it: the full check runs only if ``u`` is disabled now.  Inhibitor arcs
-turn the directions round; a capacity arc (``u`` puts tokens into a place with
-a capacity) depends on ``m[p] + pending[p]``.  A change that can move ``u``
-both ways (``u`` has a pre and an inhibitor arc on ``p``) gets the full check.
-The rule needs the enabled bitmap to be right before each change, so changes
-are applied one place at a time, each followed by its re-checks.
+firing walks no arc table.  Enabling is kept by counting (:mod:`pnl.compiler.c_conds`):
+after each change of one place quantity -- its marking, or its marking plus the
+tokens promised to it by firings in flight (a capacity place) -- the code tests,
+for each threshold of a condition on that quantity, whether the change crossed it
+(one comparison with constants: after ``m[p] -= 1``, a need of 1 is crossed when
+``m[p] == 0``), and only then updates the counts of unmet conditions of the
+transitions behind it, setting or clearing an enabled bit when a count reaches or
+leaves 0.  A transition with one condition has no count: its bit is set or cleared
+at once.  The full enabling test of a transition never runs while firing.
 
-A place with more than :data:`MAX_INLINE_DEPENDENTS` dependents is re-checked
-through the generic table walk instead (``touch_less`` after a decrease, which
-tests only what a decrease can change; ``touch_more``, the full check, after an
-increase), which keeps the generated code linear in the size of the net.
+A place with more than :data:`MAX_INLINE_DEPENDENTS` conditions on it is handled by
+the generic table walk instead (``moved``, the same rule over the tables of
+:func:`pnl.compiler.c_conds.cross_tables`), which keeps the generated code linear in
+the size of the net.
 
 :func:`firings` returns one :class:`CFiring` a transition: the C expressions
 and constants the template ``fire_inline.c.j2`` prints (it does no arithmetic),
 with the numbers written in.  ``shaped=True`` writes the transition's own numbers
-(place and transition indices, bitmap words and masks, fixed delays, capacity
-room) as ``P[i]``, read from a constant parameter block, and returns the block
-(the transition's own bit and rank come from its rank, the function's argument
-``r``, instead):
+(place indices, the ranks of the transitions it affects, fixed delays, capacity
+thresholds) as ``P[i]``, read from a constant parameter block, and returns the block
+(the transition's own rank comes from the function's argument ``r`` instead):
 transitions whose code is then the same text share one function (a *shape*;
 the ring of ``bench/bench_c.py`` has one), so a large regular net gets fast code
 that still fits in the instruction cache.  Weights stay constants (structure).
@@ -36,14 +31,14 @@ that still fits in the instruction cache.  Weights stay constants (structure).
 >>> b = NetBuilder("r"); _ = b.place("A", 1); _ = b.place("B")
 >>> _ = b.transition("T", pre={"A": 1}, post={"B": 1}); _ = b.transition("U", pre={"B": 2})
 >>> f = [x for x, _ in firings(b.build(), "uint8_t", 255, {0: 0, 1: 1})]
->>> [(r.how, r.bit.transition, r.cond) for r in f[0].consume[0].rechecks]
-[('disable', 0, '(uint32_t)s->m[0U] < 1U')]
->>> [(r.how, r.bit.transition) for r in f[0].produce_now[0].rechecks]
-[('enable', 1)]
+>>> [(x.cond, [b.transition for b in x.off]) for x in f[0].consume[0].crossings]
+[('(uint32_t)s->m[0U] < 1U', [0])]
+>>> [(x.cond, [b.transition for b in x.on]) for x in f[0].produce_now[0].crossings]
+[('(uint32_t)s->m[1U] == 2U', [1])]
 >>> g, params = firings(b.build(), "uint8_t", 255, {0: 0, 1: 1}, shaped=True)[0]
->>> g.consume[0].rechecks[0].cond, params  # index, A, U's mask, B (one word: 0)
-('(uint32_t)s->m[P[1]] < 1U', (0, 0, 2, 1))
->>> g.consume[0].rechecks[0].bit.mask  # T's own bit: from its rank, the argument r
+>>> g.consume[0].crossings[0].cond, params  # index, A, B, U's rank
+('(uint32_t)s->m[P[1]] < 1U', (0, 0, 1, 1))
+>>> g.consume[0].crossings[0].off[0].mask  # T's own bit: from its rank, the argument r
 '((uint32_t)1U << (r & 31U))'
 """
 
@@ -52,6 +47,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from pnl.compiler.c_conds import Cond, conditions
 from pnl.compiler.c_text import c_double, comment_text, where
 from pnl.ir import Arcs, Net, TimingKind, Transition
 
@@ -71,54 +67,47 @@ class CBit:
 
 
 @dataclass(frozen=True, slots=True)
-class CGroup:
-    """Re-checks of one kind and condition (``on``, ``off``, ``disable``) done together:
-    one test, then the bits (in the inline form, one mask a bitmap word)."""
+class CCount:
+    """A counted transition behind a crossed threshold: its count ``unmet[rank]`` falls
+    (``sat``: the condition now holds; at 0 the bit is set) or rises (from 0 the bit is
+    cleared)."""
 
-    how: str
-    cond: str
-    bits: tuple[CBit, ...]
+    rank: str  # C text of the index into unmet[]
+    sat: bool
+    bit: CBit
 
 
 @dataclass(frozen=True, slots=True)
-class CRecheck:
-    """A re-check after one place changed.
+class CCross:
+    """One threshold test after a change and what follows when it was crossed: counts,
+    and the bits of one-condition transitions set (``on``) or cleared (``off``; in the
+    inline form, one mask a bitmap word)."""
 
-    ``how`` is ``off`` / ``on`` (the bit is cleared / set), ``disable`` (cleared
-    when ``cond`` holds), ``enable`` (if the bit is clear, ``cond`` -- the full enabling -- is
-    evaluated and the bit set when it holds) or ``full`` (the bit becomes ``cond``).
-    """
-
-    how: str
-    bit: CBit
     cond: str
+    counts: tuple[CCount, ...]
+    on: tuple[CBit, ...]
+    off: tuple[CBit, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class CWalk:
+    """The table walk over the conditions of segment ``seg`` (C text) after it moved."""
+
+    seg: str
+    up: str  # "true": the quantity grew
 
 
 @dataclass(frozen=True, slots=True)
 class CChange:
-    """One place changed by ``weight`` tokens, then its re-checks."""
+    """One place changed by ``weight`` tokens, then the thresholds it may have crossed."""
 
     place: str  # C text of the place index
     comment: str
     weight: int
     capacity: bool  # the place has a capacity (pending[] is kept for it)
     overflow_above: int | None  # produce: m[p] above this overflows; None: always overflows
-    touch: str  # too many dependents: the table walk, "less" or "more" (else "")
-    rechecks: tuple[CRecheck, ...]  # one a dependent
-
-    @property
-    def groups(self) -> tuple[CGroup | CRecheck, ...]:
-        """The re-checks as printed: ``on``/``off``/``disable`` ones of one condition
-        grouped (they touch only their own bits, so their order does not matter), then
-        the ``enable`` and ``full`` ones."""
-        keyed: dict[tuple[str, str], list[CBit]] = {}
-        rest: list[CGroup | CRecheck] = []
-        for r in self.rechecks:
-            if r.how in ("on", "off", "disable"):
-                keyed.setdefault((r.how, r.cond), []).append(r.bit)
-            else:
-                rest.append(r)
-        return tuple(CGroup(h, c, _merged(bits)) for (h, c), bits in keyed.items()) + tuple(rest)
+    walks: tuple[CWalk, ...]  # too many conditions on the place: the table walk
+    crossings: tuple[CCross, ...]
 
 
 @dataclass(frozen=True, slots=True)
@@ -163,12 +152,12 @@ def _merged(bits: list[CBit]) -> tuple[CBit, ...]:
 
 
 def code_weight(f: CFiring) -> int:
-    """A measure of the size of ``f``'s code: changes, re-checks and their tests."""
+    """A measure of the size of ``f``'s code: changes, threshold tests and updates."""
     n = 0
     for ch in (*f.consume, *f.promise, *f.produce_now, *f.produce_end):
-        n += 2
-        for r in ch.rechecks:
-            n += 1 + (r.cond.count("&&") + r.cond.count("||") + 1 if r.cond else 0)
+        n += 2 + 2 * len(ch.walks)
+        for x in ch.crossings:
+            n += 1 + 2 * len(x.counts) + len(x.on) + len(x.off)
     return n
 
 
@@ -206,178 +195,123 @@ _PRODUCE_END = (+1, 0)  # pending[p] -= w and m[p] += w
 
 
 class _Conditions:
-    """The C conditions of one net: each arc as an enabling conjunct and its negation."""
+    """The C text of one net's quantities, thresholds and bits."""
 
     def __init__(self, net: Net, token_type: str, token_max: int, rank: Mapping[int, int]) -> None:
         self.net = net
         self.token_max = token_max
         self.rank = rank
         self.wide = token_type in ("uint32_t", "uint64_t")
+        self.conds = conditions(net, token_max)
+        # on[p]: (transition, condition) for the conditions on place p, in index order
+        self.on: list[list[tuple[int, Cond]]] = [[] for _ in net.places]
+        for ti, cs in enumerate(self.conds):
+            for cond in cs or ():
+                self.on[cond.place].append((ti, cond))
 
     def place(self, vals: _Values, p: int) -> str:
         return vals("place", p, p, f"{p}U")
 
-    def m(self, vals: _Values, p: int) -> str:
-        return f"(uint32_t)s->m[{self.place(vals, p)}]"
-
-    def total(self, vals: _Values, p: int) -> str:
-        cast = "(uint64_t)" if self.wide else "(uint32_t)"
+    def quantity(self, vals: _Values, p: int, total: bool) -> str:
         q = self.place(vals, p)
-        return f"{cast}s->m[{q}] + s->pending[{q}]"
+        if not total:
+            return f"(uint32_t)s->m[{q}]"
+        cast = "(uint64_t)" if self.wide else "(uint32_t)"
+        return f"({cast}s->m[{q}] + s->pending[{q}])"
 
-    def room(self, vals: _Values, u: int, p: int, k: int, op: str) -> str:
-        """``total(p) op k`` for u's capacity arc into p (``== 0``/``!= 0`` for a constant 0)."""
-        if k == 0 and not vals.shaped:
-            return f"{self.total(vals, p)} {'==' if op == '<=' else '!='} 0U"
-        return f"{self.total(vals, p)} {op} {vals('room', (u, p), k, f'{k}U')}"
+    def seg(self, vals: _Values, p: int, total: bool) -> str:
+        if not vals.shaped:
+            return f"{2 * p + int(total)}U"
+        return f"2U * {self.place(vals, p)}" + (" + 1U" if total else "")
 
-    def bit(self, vals: _Values, u: Transition) -> CBit:
-        r = self.rank[u.index]
+    def crossed(self, vals: _Values, u: int, cond: Cond, w: int, up: bool) -> str:
+        """C: the change by ``w`` (``up``: growth) of ``cond``'s quantity crossed its threshold.
+
+        Up: the new value is in ``k .. k+w-1``; down: in ``k-w .. k-1``.  A capacity's
+        threshold is a parameter in the shaped form, so its test stays general there.
+        """
+        q = self.quantity(vals, cond.place, cond.total)
+        k = cond.k
+        if cond.total and vals.shaped:
+            kt = vals("cross", (u, cond.place), k, f"{k}U")
+            return f"({q} - {kt}) < {w}U" if up else f"({kt} - 1U - {q}) < {w}U"
+        if up:
+            return f"{q} == {k}U" if w == 1 else f"({q} - {k}U) < {w}U"
+        if w >= k:  # the old value was at least w >= k
+            return f"{q} < {k}U"
+        return f"{q} == {k - 1}U" if w == 1 else f"({k - 1}U - {q}) < {w}U"
+
+    def bit(self, vals: _Values, ui: int) -> tuple[str, CBit]:
+        """The index of ``ui``'s count (its rank) and its enabled bit, as C text."""
+        r = self.rank[ui]
         # with one bitmap word the word is 0 for every transition: a constant, even shaped
         one_word = len(self.net.transitions) <= 32
-        if vals.shaped and u.index == vals.own:  # its own bit: from the rank argument r
-            word = "0U" if one_word else "(r >> 5)"
-            return CBit(-1, "", word, "((uint32_t)1U << (r & 31U))", True)
-        word = "0U" if one_word else vals("word", u.index, r >> 5, f"{r >> 5}U")
-        mask = vals("mask", u.index, 1 << (r & 31), f"0x{1 << (r & 31):08X}U")
-        return CBit(-1 if vals.shaped else u.index, vals.comment(u.name), word, mask, vals.shaped)
-
-    def needs(self, t: Transition) -> dict[int, int]:
-        """Place -> tokens ``t`` needs there (pre and read arcs together)."""
-        need: dict[int, int] = {}
-        for p, w in (*t.pre, *t.read):
-            need[p] = max(need.get(p, 0), w)
-        return need
-
-    def inhibits(self, t: Transition) -> dict[int, int]:
-        """Place -> inhibitor weight, for those that can matter (weight <= TOKEN_MAX)."""
-        return {p: w for p, w in t.inhibit if w <= self.token_max}
-
-    def cap_room(self, t: Transition) -> dict[int, int]:
-        """Capacity place -> the largest m + pending that still lets ``t`` start.
-
-        Only places where the limit can bind (below 2 * TOKEN_MAX) are listed; a
-        negative limit means ``t`` can never start.
-        """
-        pre = dict(t.pre)
-        out: dict[int, int] = {}
-        for p, w in t.post:
-            cap = self.net.places[p].capacity
-            if cap is None:
-                continue
-            room = cap + pre.get(p, 0) - w
-            if room < 2 * self.token_max:
-                out[p] = room
-        return out
-
-    def never(self, t: Transition) -> bool:
-        """``t`` can never be enabled (an arc asks for more than the type can hold)."""
-        return any(w > self.token_max for w in self.needs(t).values()) or any(
-            k < 0 for k in self.cap_room(t).values()
-        )
-
-    def enabled_expr(self, vals: _Values, t: Transition, has: tuple[int, int] = (-1, 0)) -> str:
-        """The C enabling of ``t``; ``has = (p, k)``: ``m[p] >= k`` is known (not tested)."""
-        if self.never(t) or self.inhibits(t).get(has[0], has[1] + 1) <= has[1]:
-            return "false"
-        terms = [
-            f"{self.m(vals, p)} >= {w}U"
-            for p, w in sorted(self.needs(t).items())
-            if not (p == has[0] and w <= has[1])
-        ]
-        terms += [f"{self.m(vals, p)} < {w}U" for p, w in sorted(self.inhibits(t).items())]
-        terms += [self.room(vals, t.index, p, k, "<=") for p, k in sorted(self.cap_room(t).items())]
-        return " && ".join(terms) if terms else "true"
+        if vals.shaped:
+            rt = "r" if ui == vals.own else vals("rank", ui, r, f"{r}U")
+            word = "0U" if one_word else f"({rt} >> 5)"
+            return rt, CBit(-1, "", word, f"((uint32_t)1U << ({rt} & 31U))", True)
+        name = vals.comment(self.net.transitions[ui].name)
+        return f"{r}U", CBit(ui, name, f"{r >> 5}U", f"0x{1 << (r & 31):08X}U", False)
 
 
-def _effects(
-    c: _Conditions, vals: _Values, u: Transition, p: int, w: int, move: tuple[int, int]
-) -> list[tuple[str, str]]:
-    """How a change ``move`` of place ``p`` by ``w`` can move ``u``: (direction, the
-    condition that disables it; ``true`` when that is sure)."""
+def _crossings(
+    c: _Conditions, vals: _Values, p: int, w: int, move: tuple[int, int]
+) -> tuple[tuple[CWalk, ...], tuple[CCross, ...]]:
+    """The threshold tests after place ``p`` changed by ``w`` as ``move`` says; or, with too
+    many conditions on ``p``, the table walks of the quantities that moved."""
     dm, dtotal = move
-    out: list[tuple[str, str]] = []
-    need = c.needs(u).get(p)
-    if need is not None and dm != 0:
-        out.append(("disable", f"{c.m(vals, p)} < {need}U") if dm < 0 else ("enable", ""))
-    inh = c.inhibits(u).get(p)
-    if inh is not None and dm != 0:
-        # m[p] >= w is known after +w
-        sure = "true" if w >= inh else f"{c.m(vals, p)} >= {inh}U"
-        out.append(("disable", sure) if dm > 0 else ("enable", ""))
-    room = c.cap_room(u).get(p)
-    if room is not None and dtotal != 0:
-        over = c.room(vals, u.index, p, room, ">")
-        out.append(("disable", over) if dtotal > 0 else ("enable", ""))
-    return out
-
-
-def _rechecks(
-    c: _Conditions,
-    vals: _Values,
-    deps: list[list[int]],
-    p: int,
-    w: int,
-    move: tuple[int, int],
-) -> tuple[str, tuple[CRecheck, ...]]:
-    """The re-checks after place ``p`` changed by ``w`` as ``move`` says; or, with too many
-    dependents, the table walk for the direction of the change (``less``/``more``) and none."""
-    if len(deps[p]) > MAX_INLINE_DEPENDENTS:
-        # every move is one-way: m and m + pending do not change in opposite directions
-        assert min(move) >= 0 or max(move) <= 0, move
-        return ("less" if max(move) <= 0 else "more"), ()
-    # after m[p] += w, m[p] >= w is known
-    has = (p, w) if move[0] > 0 else (-1, 0)
-    out = []
-    # shaped: the transition's own re-check first (its bit is written from r, not a
-    # parameter, so where it stood would split shapes); each re-check only sets its own
-    # bit, so their order does not change the result
-    order = sorted(deps[p], key=lambda ui: ui != vals.own) if vals.shaped else deps[p]
-    for ui in order:
-        u = c.net.transitions[ui]
-        eff = _effects(c, vals, u, p, w, move)
-        if not eff:
+    if len(c.on[p]) > MAX_INLINE_DEPENDENTS:
+        moved = [(False, dm)]
+        if c.net.places[p].capacity is not None:
+            moved.append((True, dtotal))
+        return tuple(
+            CWalk(c.seg(vals, p, total), "true" if d > 0 else "false")
+            for total, d in moved
+            if d != 0
+        ), ()
+    # shaped: the transition's own conditions first (its bit is written from r, not a
+    # parameter, so where it stood would split shapes); each update only touches its
+    # own count and bit, so their order does not change the result
+    entries = c.on[p]
+    if vals.shaped:
+        entries = sorted(entries, key=lambda e: e[0] != vals.own)
+    tests: dict[str, tuple[list[CCount], list[CBit], list[CBit]]] = {}
+    for ui, cond in entries:
+        d = dtotal if cond.total else dm
+        if d == 0:
             continue
-        ways = {d for d, _ in eff}
-        conds = [cond for _, cond in eff]
-        bit = c.bit(vals, u)
-        if ways == {"disable"}:
-            if "true" in conds:
-                out.append(CRecheck("off", bit, ""))
-            else:
-                out.append(CRecheck("disable", bit, " || ".join(conds)))
-            continue
-        # only now: the full test (and, shaped, the parameters it reads)
-        full = c.enabled_expr(vals, u, has)
-        if full == "false":
-            out.append(CRecheck("off", bit, ""))
-        elif full == "true":  # enabled now for sure (setting a set bit is harmless)
-            out.append(CRecheck("on", bit, ""))
-        elif ways == {"enable"}:
-            out.append(CRecheck("enable", bit, full))
+        up = d > 0
+        sat = up != cond.below
+        counts, on, off = tests.setdefault(c.crossed(vals, ui, cond, w, up), ([], [], []))
+        rt, bit = c.bit(vals, ui)
+        cs = c.conds[ui]
+        if cs is not None and len(cs) == 1:
+            (on if sat else off).append(bit)
         else:
-            out.append(CRecheck("full", bit, full))
-    return "", tuple(out)
+            counts.append(CCount(rt, sat, bit))
+    return (), tuple(
+        CCross(cond, tuple(counts), _merged(on), _merged(off))
+        for cond, (counts, on, off) in tests.items()
+    )
 
 
 def _changes(
-    c: _Conditions, vals: _Values, deps: list[list[int]], arcs: Arcs, move: tuple[int, int]
+    c: _Conditions, vals: _Values, arcs: Arcs, move: tuple[int, int]
 ) -> tuple[CChange, ...]:
-    """The changes of ``arcs`` (place, weight), each with its re-checks."""
+    """The changes of ``arcs`` (place, weight), each with its threshold tests."""
     res = []
     for p, w in arcs:
         place = c.net.places[p]
-        touch, checks = _rechecks(c, vals, deps, p, w, move)
+        walks, crossings = _crossings(c, vals, p, w, move)
         limit = c.token_max - w if w <= c.token_max else None
         cap = place.capacity is not None
         text = c.place(vals, p)
-        res.append(CChange(text, vals.comment(place.name), w, cap, limit, touch, checks))
+        res.append(CChange(text, vals.comment(place.name), w, cap, limit, walks, crossings))
     return tuple(res)
 
 
 def firing(
     c: _Conditions,
-    deps: list[list[int]],
     t: Transition,
     action: tuple[str | None, str],
     shaped: bool,
@@ -405,10 +339,10 @@ def firing(
         index=index,
         key=key,
         comment=vals.comment(f"{t.name} ({where(t.origin)}): {t.timing}, priority {t.priority}"),
-        consume=_changes(c, vals, deps, t.pre, _CONSUME),
-        promise=_changes(c, vals, deps, capacity_post, _PROMISE) if may_fly else (),
-        produce_now=_changes(c, vals, deps, t.post, _PRODUCE_NOW) if may_now else (),
-        produce_end=_changes(c, vals, deps, t.post, _PRODUCE_END) if may_fly else (),
+        consume=_changes(c, vals, t.pre, _CONSUME),
+        promise=_changes(c, vals, capacity_post, _PROMISE) if may_fly else (),
+        produce_now=_changes(c, vals, t.post, _PRODUCE_NOW) if may_now else (),
+        produce_end=_changes(c, vals, t.post, _PRODUCE_END) if may_fly else (),
         delay=delay,
         fixed_delay=vals("delay", t.index, fixed, f"{fixed}U") if delay == "fixed" else "0U",
         exp_delay=tm.delay if kind is TimingKind.EXPONENTIAL else 0,
@@ -439,13 +373,5 @@ def firings(
     ``actions[t]`` its host action (hook field, ``", args"``) if any.
     """
     c = _Conditions(net, token_type, token_max, rank)
-    # dependents: only transitions that can ever be enabled, each place's in index order
-    deps: list[list[int]] = [[] for _ in net.places]
-    for t in net.transitions:
-        if c.never(t):
-            continue
-        touched = set(c.needs(t)) | set(c.inhibits(t)) | set(c.cap_room(t))
-        for q in sorted(touched):
-            deps[q].append(t.index)
     acts = actions or {}
-    return tuple(firing(c, deps, t, acts.get(t.index, (None, "")), shaped) for t in net.transitions)
+    return tuple(firing(c, t, acts.get(t.index, (None, "")), shaped) for t in net.transitions)

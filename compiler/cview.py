@@ -4,7 +4,7 @@ The Jinja2 templates of :mod:`pnl.compiler.cgen` only lay out text; all the
 arithmetic lives here.  :func:`build_view` turns a :class:`~pnl.ir.Net` into a
 :class:`CView`: C identifiers for places, transitions and hooks (derived from
 qualified names, made unique), the constant tables (arcs in CSR form, the
-per-place list of transitions to re-check, the priority ranking) and the
+conditions of the transitions by place quantity, the priority ranking) and the
 smallest unsigned types that hold tokens, weights and indices.
 
 Token width: the largest per-place bound, where a bound is the one ``pnlc
@@ -27,6 +27,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from pnl.compiler.c_conds import CrossTables, conditions, cross_tables
 from pnl.compiler.c_fire import CFiring, code_weight, firings
 from pnl.compiler.c_text import c_double, c_ident, c_string, comment_text, where
 from pnl.diagnostics import Diagnostics
@@ -194,13 +195,8 @@ class CView:
     places: tuple[CPlace, ...]
     transitions: tuple[CTransition, ...]
     hooks: tuple[CHook, ...]
-    arc_tables: tuple[CArcTable, ...]  # pre, post, inhibit, read
-    post_consumed: tuple[int, ...]  # per post arc: pre weight of the same transition there
-    dep_start: tuple[int, ...]
-    dep: tuple[int, ...]  # per place: transitions whose enabling depends on it
-    dep_need: tuple[int, ...]  # by dependency: the tokens the dependent needs there (0: none)
-    dep_wake: tuple[int, ...]  # by dependency: 1 if fewer tokens there can enable it
-    dep_need_type: str
+    arc_tables: tuple[CArcTable, ...]  # pre and post, for the table walk (else none)
+    cross: CrossTables  # the conditions of the transitions by place quantity (c_conds)
     initial: tuple[int, ...]
     cap: tuple[int, ...]
     has_cap: tuple[int, ...]
@@ -220,7 +216,11 @@ class CView:
     place_ix_type: str
     trans_ix_type: str
     arc_ix_type: str
-    dep_ix_type: str
+    grp_ix_type: str  # indices of cross.grp_* (groups of conditions)
+    ent_ix_type: str  # indices of cross.ent
+    thr_type: str  # thresholds of conditions in the table
+    quantity_type: str  # a place quantity, m or m + pending (uint32_t or uint64_t)
+    unmet_type: str  # the count of a transition's unmet conditions
     max_inflight: int
     bitmap_words: int
     summary_levels: tuple[CLevel, ...]  # empty: select scans the bitmap; else the top is scanned
@@ -302,12 +302,9 @@ class CView:
         return max(1, len(self.transitions))
 
     @property
-    def post_len(self) -> int:
-        return len(self.post_consumed)
-
-    @property
-    def dep_len(self) -> int:
-        return len(self.dep)
+    def n_segments(self) -> int:
+        """The place quantities: m[p] (segment 2p) and m[p] + pending[p] (2p + 1)."""
+        return 2 * len(self.places)
 
 
 def _csr(rows: Sequence[Sequence[tuple[int, int]]]) -> Csr:
@@ -631,18 +628,6 @@ def build_view(
         CHook(field, role, params, tuple(users))
         for field, (role, params, users, _span) in sorted(hooks.items())
     )
-    deps_rows: list[list[tuple[int, int]]] = [[] for _ in net.places]
-    dep_wake_rows: list[list[int]] = [[] for _ in net.places]
-    for t in net.transitions:
-        need: dict[int, int] = {}
-        for q, w in (*t.pre, *t.read):
-            need[q] = max(need.get(q, 0), w)
-        # the conditions that fewer tokens on q can make true: an inhibitor, a capacity
-        wake = {q for q, _ in t.inhibit}
-        wake |= {q for q, _ in t.post if net.places[q].capacity is not None}
-        for q in sorted(set(need) | wake):
-            deps_rows[q].append((t.index, need.get(q, 0)))
-            dep_wake_rows[q].append(int(q in wake))
     timed = [t for t in net.transitions if not t.timing.is_immediate]
     if max_inflight is not None and not 1 <= max_inflight <= 0xFFFF:
         diags.error(net.origin, f"max_inflight {max_inflight} must be in 1 .. 65535")
@@ -668,16 +653,10 @@ def build_view(
     arc_tables = tuple(
         CArcTable(name, c.start, _padded(c.items), _padded(c.weights))
         for name, c in csrs.items()
-        # the generic enabling check walks pre, read, inhibit and capacity post arcs
-        if name == "pre"
-        or (name == "post" and (any_capacity or not straight))
-        or (name in ("read", "inhibit") and c.items)
+        # only the table walk reads arcs: enabling is counted (c_conds)
+        if name in ("pre", "post") and not straight
     )
-    consumed: list[int] = []
-    for t in net.transitions:
-        pre = dict(t.pre)
-        consumed.extend(pre.get(q, 0) for q, _ in t.post)
-    deps = _csr(deps_rows)
+    cross = cross_tables(conditions(net, token_max), rank, len(net.places))
     longest = max(len(c.items) for c in csrs.values())
     kinds = {"IMMEDIATE": 0, "FIXED": 1, "EXPONENTIAL": 2, "UNIFORM": 3}
     return CView(
@@ -690,12 +669,7 @@ def build_view(
         transitions=tuple(transitions),
         hooks=hook_list,
         arc_tables=arc_tables,
-        post_consumed=_padded(consumed),
-        dep_start=deps.start,
-        dep=_padded(deps.items),
-        dep_need=_padded(deps.weights),
-        dep_wake=_padded([x for row in dep_wake_rows for x in row]),
-        dep_need_type=uint_type(max(deps.weights, default=1)),
+        cross=cross,
         initial=_padded([p.initial for p in net.places]),
         cap=_padded([p.capacity or 0 for p in net.places]),
         has_cap=_padded([int(p.capacity is not None) for p in net.places]),
@@ -715,7 +689,11 @@ def build_view(
         place_ix_type=uint_type(max(len(net.places) - 1, 0)),
         trans_ix_type=uint_type(max(nt, 1)),
         arc_ix_type=uint_type(max(longest, 1)),
-        dep_ix_type=uint_type(max(len(deps.items), 1)),
+        grp_ix_type=uint_type(max(cross.n_groups, 1)),
+        ent_ix_type=uint_type(max(len(cross.ent), 1)),
+        thr_type=uint_type(max(cross.grp_k)),
+        quantity_type="uint64_t" if token_max >= 2**31 else "uint32_t",
+        unmet_type=uint_type(cross.max_conditions),
         max_inflight=inflight,
         bitmap_words=words,
         summary_levels=levels,

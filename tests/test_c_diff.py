@@ -18,6 +18,7 @@ from test_c_harness import ROOT, c_program, need, run_c, run_py
 
 import pnl
 from pnl.build import NetBuilder
+from pnl.compiler.c_conds import conditions
 from pnl.compiler.cgen import generate_c
 from pnl.compiler.cview import build_view
 from pnl.ir import HostCall, HostRole, Net, Timing, TimingKind
@@ -155,13 +156,61 @@ def test_a_place_with_many_dependents_matches(code: str) -> None:
     net = b.build()
     if code == "inline":  # SHARED's re-checks go through the table walk
         text = generate_c(net, firing_code=code)["shared.c"]
-        assert "shared_touch_less(s, 0U);" in text and "shared_touch_more(s, 0U);" in text
+        # segment 0: m[SHARED] (fell when consumed), 1: m + pending (grew when promised)
+        assert "shared_moved(s, 0U, 1U, false);" in text
+        assert "shared_moved(s, 1U, 1U, true);" in text
     schedule = [(t, "inject", 1, 1) for t in range(0, 60, 3)]
     exe = c_program(net, schedule, firing_code=code)
     for seed in range(3):
         for policy in ("order", "random"):
             assert_same(
                 run_py(net, seed, policy, 80, 400, schedule), run_c(exe, seed, policy, 80, 400)
+            )
+
+
+@pytest.mark.parametrize(
+    ("code", "copies"), [(code, k) for k in (1, 4) for code in ("inline", "shaped", "tables")]
+)
+def test_thresholds_crossed_by_several_tokens_match(code: str, copies: int) -> None:
+    """Weights above 1 on a capacity place: changes by several tokens cross (or just miss)
+    thresholds of needs, inhibitors and capacities, among them a total that grows while it
+    is already above a transition's room.  One copy: the inline threshold tests; four: more
+    conditions on B than they take (the table walk)."""
+    b = NetBuilder("thr")
+    b.place("B", 1, capacity=7)
+    b.place("IN", host=HostRole.INPUT, capacity=4)
+    b.place("OUT", host=HostRole.OUTPUT)
+    for c in range(copies):
+        for i in range(6):
+            b.place(f"W{c}_{i}", 1)
+        fixed = [Timing(TimingKind.FIXED, delay=d) for d in (1, 2, 3, 0)]
+        for i, use in enumerate(
+            [
+                dict(post={"B": 1}),  # the total grows by 1, by 2 below
+                dict(post={"B": 2}),
+                dict(post={"B": 4}),  # room 3: crossed at a total of 4
+                dict(pre={"B": 2}, post={"B": 3, "OUT": 1}),  # room 6
+                dict(pre={"B": 3, "IN": 1}, inhibit={"B": 6}, read={"B": 2}),
+                dict(inhibit={"B": 2}, post={"OUT": 1}),
+            ]
+        ):
+            w = f"W{c}_{i}"
+            arcs = {k: dict(v) for k, v in use.items()}
+            arcs.setdefault("pre", {})[w] = 1
+            arcs.setdefault("post", {})[w] = 1
+            b.transition(f"T{c}_{i}", timing=fixed[(i + c) % 4], **arcs)  # type: ignore[arg-type]
+    net = b.build()
+    from pnl.compiler.c_fire import MAX_INLINE_DEPENDENTS
+
+    on_b = sum(1 for cs in conditions(net, 255) for x in cs or () if x.place == 0)
+    assert (on_b > MAX_INLINE_DEPENDENTS) == (copies > 1)
+    schedule = [(t, "inject", 1, 1 + t % 2) for t in range(0, 90, 4)]
+    schedule += [(t, "take", 2, 2) for t in range(2, 90, 7)]
+    exe = c_program(net, schedule, firing_code=code)
+    for seed in range(4):
+        for policy in ("order", "random"):
+            assert_same(
+                run_py(net, seed, policy, 100, 500, schedule), run_c(exe, seed, policy, 100, 500)
             )
 
 

@@ -16,6 +16,7 @@ from test_c_harness import ROOT
 import pnl
 from pnl.build import NetBuilder
 from pnl.cli import main
+from pnl.compiler.c_fire import CChange
 from pnl.compiler.c_text import c_string
 from pnl.compiler.cgen import generate_c
 from pnl.compiler.cview import build_view, uint_type
@@ -365,24 +366,46 @@ def test_shaped_code_merges_transitions_that_differ_in_where_they_stand() -> Non
     assert "return heavy_start_s0(s, HEAVY_PARAMS(r), r);" in c
 
 
-def test_inline_rechecks_go_one_way_where_they_can() -> None:
-    """After a consumption a pre-arc dependent is only disabled (one comparison); after a
-    production it is only enabled, by the full check; a pre and an inhibitor arc on one
-    place give the full check both ways."""
+def test_inline_code_tests_only_the_thresholds_a_change_crosses() -> None:
+    """After a change by w of m[p], one test for each threshold k of a condition on p
+    (crossed: the new value is in k .. k+w-1 going up, k-w .. k-1 going down); behind it
+    the counts of the transitions with two or more conditions, and the bits of those
+    with one."""
     b = NetBuilder("dir")
     b.place("A", 2)
     b.place("B")
-    b.transition("T", pre={"A": 1}, post={"B": 1})
+    b.transition("T", pre={"A": 1}, post={"B": 1})  # one condition: no count
     b.transition("U", pre={"B": 2, "A": 1})
     b.transition("V", pre={"B": 1}, inhibit={"B": 3})
+    b.transition("X", post={"B": 2})
+    b.transition("Y", pre={"B": 2})
     f = [fn.f for fn in build_view(b.build()).fire_functions]
-    consume_a = {r.bit.transition: r for r in f[0].consume[0].rechecks}
-    assert consume_a[0].how == "disable" and consume_a[0].cond == "(uint32_t)s->m[0U] < 1U"
-    assert consume_a[1].how == "disable"
-    produce_b = {r.bit.transition: r for r in f[0].produce_now[0].rechecks}
-    assert produce_b[1].how == "enable" and "s->m[1U] >= 2U" in produce_b[1].cond
-    assert produce_b[2].how == "full"
-    assert "s->m[1U] >= 1U" not in produce_b[2].cond  # known after B += 1
+
+    def tests(changes: tuple[CChange, ...]) -> dict[str, list[tuple[str, bool]]]:
+        (change,) = changes
+        return {
+            x.cond: [(n.rank, n.sat) for n in x.counts]
+            + [(f"bit {b.transition}", True) for b in x.on]
+            + [(f"bit {b.transition}", False) for b in x.off]
+            for x in change.crossings
+        }
+
+    assert tests(f[0].consume) == {"(uint32_t)s->m[0U] < 1U": [("1U", False), ("bit 0", False)]}
+    assert tests(f[0].produce_now) == {
+        "(uint32_t)s->m[1U] == 2U": [("1U", True), ("bit 4", True)],
+        "(uint32_t)s->m[1U] == 1U": [("2U", True)],
+        "(uint32_t)s->m[1U] == 3U": [("2U", False)],
+    }
+    assert tests(f[3].produce_now) == {
+        "((uint32_t)s->m[1U] - 2U) < 2U": [("1U", True), ("bit 4", True)],
+        "((uint32_t)s->m[1U] - 1U) < 2U": [("2U", True)],
+        "((uint32_t)s->m[1U] - 3U) < 2U": [("2U", False)],
+    }
+    assert tests(f[4].consume) == {
+        "(uint32_t)s->m[1U] < 2U": [("1U", False), ("bit 4", False)],
+        "(uint32_t)s->m[1U] < 1U": [("2U", False)],
+        "(2U - (uint32_t)s->m[1U]) < 2U": [("2U", True)],
+    }
 
 
 def test_cli_compile_firing_code(tmp_path: Path) -> None:

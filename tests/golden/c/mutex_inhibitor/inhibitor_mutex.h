@@ -144,6 +144,7 @@ typedef struct inhibitor_mutex {
     uint32_t cal_bits;    /* bit b set = bucket b not empty */
     uint32_t cal_free;    /* free list of slots */
     uint32_t enabled[1];   /* by rank: bit r set = transition of rank r enabled */
+    uint8_t unmet[6];     /* by rank: its conditions that do not hold (two or more) */
     uint8_t tied[6];     /* candidates of the top priority (policy RANDOM) */
     inhibitor_mutex_tick_t now;
     uint32_t seq;

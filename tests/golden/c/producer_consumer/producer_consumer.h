@@ -139,6 +139,7 @@ typedef struct producer_consumer {
     uint32_t cal_bits;    /* bit b set = bucket b not empty */
     uint32_t cal_free;    /* free list of slots */
     uint32_t enabled[1];   /* by rank: bit r set = transition of rank r enabled */
+    uint8_t unmet[2];     /* by rank: its conditions that do not hold (two or more) */
     uint8_t tied[2];     /* candidates of the top priority (policy RANDOM) */
     producer_consumer_tick_t now;
     uint32_t seq;

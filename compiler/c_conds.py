@@ -1,0 +1,163 @@
+"""The enabling conditions of each transition, as the generated C counts them.
+
+A transition is enabled when every one of its conditions holds; each condition
+compares one *quantity* of one place with a threshold ``k``:
+
+* a pre or read arc (their largest weight on a place): ``m[p] >= k``;
+* an inhibitor arc of weight ``k``: ``m[p] < k``;
+* a capacity: ``m[p] + pending[p] < k`` when ``k - 1`` is the largest total that
+  still leaves room for what the transition puts there (``capacity - post + pre``).
+
+The generated C keeps, for every transition of two or more conditions, the count
+of those that do not hold (``unmet[rank]``): enabled exactly when it is 0.  A
+change of a quantity from ``old`` to ``new`` flips only the conditions whose
+threshold lies between them (``min < k <= max``), so a firing touches the
+conditions it crosses -- not every transition that reads the place, and never a
+transition's other arcs.  A transition with one condition has no count: its bit
+follows that condition.  Conditions that can never change are left out: a need
+above what the token type holds or a capacity with no room makes the transition
+*never* enabled; an inhibitor above it, or a capacity that cannot bind, always holds.
+
+:func:`cross_tables` lays the conditions out for the C table walk: for each place
+quantity (*segment* ``2p`` is ``m[p]``, ``2p + 1`` is ``m[p] + pending[p]``) its
+*groups* of conditions of one threshold and direction, by threshold, each listing
+the ranks of the counted transitions, then of the one-condition ones.
+
+>>> from pnl.build import NetBuilder
+>>> b = NetBuilder("c"); _ = b.place("A", 1); _ = b.place("B", capacity=1)
+>>> _ = b.transition("T", pre={"A": 1}, post={"B": 1}); _ = b.transition("U", pre={"B": 1})
+>>> conds = conditions(b.build(), 255)
+>>> [(c.place, c.total, c.k, c.below) for c in conds[0]]
+[(0, False, 1, False), (1, True, 1, True)]
+>>> x = cross_tables(conds, {0: 0, 1: 1}, 2)
+>>> x.grp_start, x.grp_k, x.grp_below, x.ent, x.ent_direct
+((0, 1, 1, 2, 3), (1, 1, 1), (0, 0, 1), (0, 1, 0), (1, 1, 3))
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+from pnl.ir import Net, Transition
+
+
+@dataclass(frozen=True, slots=True, order=True)
+class Cond:
+    """One condition: the quantity of ``place`` (``total``: ``m + pending``, else ``m``)
+    is ``< k`` (``below``) or ``>= k``; it flips when the quantity crosses ``k``."""
+
+    place: int
+    total: bool
+    k: int
+    below: bool
+
+    @property
+    def seg(self) -> int:
+        """The segment of its quantity: ``2 * place`` (marking) or ``2 * place + 1`` (total)."""
+        return 2 * self.place + int(self.total)
+
+
+def transition_conditions(net: Net, t: Transition, token_max: int) -> tuple[Cond, ...] | None:
+    """The conditions of ``t`` that can change, sorted; ``None``: ``t`` is never enabled."""
+    out: list[Cond] = []
+    need: dict[int, int] = {}
+    for p, w in (*t.pre, *t.read):
+        need[p] = max(need.get(p, 0), w)
+    for p, w in need.items():
+        if w > token_max:
+            return None
+        if w > 0:
+            out.append(Cond(p, False, w, False))
+    for p, w in t.inhibit:
+        if w <= 0:
+            return None
+        if w <= token_max:
+            out.append(Cond(p, False, w, True))
+    pre = dict(t.pre)
+    for p, w in t.post:
+        cap = net.places[p].capacity
+        if cap is None:
+            continue
+        room = cap + pre.get(p, 0) - w  # the largest m + pending that lets t start
+        if room < 0:
+            return None
+        if room < 2 * token_max:
+            out.append(Cond(p, True, room + 1, True))
+    return tuple(sorted(set(out)))
+
+
+def conditions(net: Net, token_max: int) -> tuple[tuple[Cond, ...] | None, ...]:
+    """:func:`transition_conditions` of every transition, by index."""
+    return tuple(transition_conditions(net, t, token_max) for t in net.transitions)
+
+
+@dataclass(frozen=True, slots=True)
+class CrossTables:
+    """The conditions as the C table walk reads them (each list padded to one entry).
+
+    Segment ``s``'s groups are ``grp_start[s] .. grp_start[s+1]-1``, by threshold
+    ``grp_k``; group ``g``'s ranks are ``ent[ent_start[g] .. ent_start[g+1]-1]``, the
+    counted ones before ``ent_direct[g]``.  ``unmet0[rank]`` is 1 for a transition
+    that is never enabled, else 0 (the counts start from it).
+    """
+
+    grp_start: tuple[int, ...]
+    grp_k: tuple[int, ...]
+    grp_below: tuple[int, ...]
+    ent_start: tuple[int, ...]
+    ent_direct: tuple[int, ...]
+    ent: tuple[int, ...]
+    unmet0: tuple[int, ...]
+    max_conditions: int  # of one transition: the counts stay below or at this
+
+    @property
+    def n_groups(self) -> int:
+        return len(self.ent_start) - 1
+
+
+def cross_tables(
+    conds: Sequence[tuple[Cond, ...] | None], rank: Mapping[int, int], n_places: int
+) -> CrossTables:
+    """The tables of ``conds`` (by transition index) with transitions named by ``rank``."""
+    groups: dict[tuple[int, int, bool], tuple[list[int], list[int]]] = {}
+    for ti, cs in enumerate(conds):
+        if not cs:
+            continue
+        for c in cs:
+            counted, direct = groups.setdefault((c.seg, c.k, c.below), ([], []))
+            (direct if len(cs) == 1 else counted).append(rank[ti])
+    grp_start = [0]
+    grp_k: list[int] = []
+    grp_below: list[int] = []
+    ent_start = [0]
+    ent_direct: list[int] = []
+    ent: list[int] = []
+    keys = sorted(groups)
+    i = 0
+    for seg in range(2 * n_places):
+        while i < len(keys) and keys[i][0] == seg:
+            _, k, below = keys[i]
+            counted, direct = groups[keys[i]]
+            grp_k.append(k)
+            grp_below.append(int(below))
+            ent.extend(sorted(counted))
+            ent_direct.append(len(ent))
+            ent.extend(sorted(direct))
+            ent_start.append(len(ent))
+            i += 1
+        grp_start.append(len(grp_k))
+    unmet0 = [0] * len(conds)
+    for ti, cs in enumerate(conds):
+        if cs is None:
+            unmet0[rank[ti]] = 1
+    return CrossTables(
+        tuple(grp_start),
+        tuple(grp_k) or (0,),
+        tuple(grp_below) or (0,),
+        tuple(ent_start),
+        tuple(ent_direct) or (0,),
+        tuple(ent) or (0,),
+        tuple(unmet0) or (0,),
+        max((len(cs) for cs in conds if cs), default=1),
+    )
