@@ -64,6 +64,7 @@ class CBit:
     word: str
     mask: str
     shaped: bool  # word and mask are parameters
+    n: int = 1  # the bits of mask (inline: several merged into one mask)
 
 
 @dataclass(frozen=True, slots=True)
@@ -147,7 +148,7 @@ def _merged(bits: list[CBit]) -> tuple[CBit, ...]:
         for b in group:
             mask |= int(b.mask.rstrip("U"), 16)
         names = ", ".join(b.name for b in group)
-        out.append(CBit(group[0].transition, names, word, f"0x{mask:08X}U", False))
+        out.append(CBit(group[0].transition, names, word, f"0x{mask:08X}U", False, len(group)))
     return tuple(out)
 
 
@@ -310,6 +311,33 @@ def _changes(
     return tuple(res)
 
 
+def fired_arcs(t: Transition) -> tuple[Arcs, Arcs]:
+    """The arcs the C code of ``t`` consumes and produces: ``t.pre`` and ``t.post``, except
+    for a transition always of zero time and without an action.  That one consumes and
+    produces in one go with nothing (no hook) to see what lies between, so only the net
+    change of each place is made: a place it gives back what it took from (a self-loop)
+    is not touched at all.
+
+    >>> from pnl.build import NetBuilder
+    >>> b = NetBuilder("n"); _ = b.place("A", 1); _ = b.place("B")
+    >>> _ = b.transition("T", pre={"A": 2, "B": 1}, post={"A": 1, "B": 1})
+    >>> fired_arcs(b.build().transitions[0])
+    (((0, 1),), ())
+    """
+    tm = t.timing
+    zero = tm.kind is TimingKind.IMMEDIATE or (tm.kind is TimingKind.FIXED and tm.delay == 0)
+    if not zero or t.action is not None:
+        return t.pre, t.post
+    net_change: dict[int, int] = {}
+    for p, w in t.pre:
+        net_change[p] = net_change.get(p, 0) - w
+    for p, w in t.post:
+        net_change[p] = net_change.get(p, 0) + w
+    fall = tuple((p, -d) for p, d in sorted(net_change.items()) if d < 0)
+    rise = tuple((p, d) for p, d in sorted(net_change.items()) if d > 0)
+    return fall, rise
+
+
 def firing(
     c: _Conditions,
     t: Transition,
@@ -335,13 +363,14 @@ def firing(
     key = "r" if shaped else index if r == t.index else f"{r}U"
     capacity_post = tuple((p, w) for p, w in t.post if net.places[p].capacity is not None)
     fixed = tm.delay if kind is TimingKind.FIXED else 0
+    pre, post = fired_arcs(t)
     f = CFiring(
         index=index,
         key=key,
         comment=vals.comment(f"{t.name} ({where(t.origin)}): {t.timing}, priority {t.priority}"),
-        consume=_changes(c, vals, t.pre, _CONSUME),
+        consume=_changes(c, vals, pre, _CONSUME),
         promise=_changes(c, vals, capacity_post, _PROMISE) if may_fly else (),
-        produce_now=_changes(c, vals, t.post, _PRODUCE_NOW) if may_now else (),
+        produce_now=_changes(c, vals, post, _PRODUCE_NOW) if may_now else (),
         produce_end=_changes(c, vals, t.post, _PRODUCE_END) if may_fly else (),
         delay=delay,
         fixed_delay=vals("delay", t.index, fixed, f"{fixed}U") if delay == "fixed" else "0U",

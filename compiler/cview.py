@@ -28,7 +28,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from pnl.compiler.c_conds import CrossTables, conditions, cross_tables
-from pnl.compiler.c_fire import CFiring, code_weight, firings
+from pnl.compiler.c_fire import CFiring, code_weight, fired_arcs, firings
 from pnl.compiler.c_text import c_double, c_ident, c_string, comment_text, where
 from pnl.diagnostics import Diagnostics
 from pnl.ir import HostRole, Net, Timing, TimingKind
@@ -261,6 +261,17 @@ class CView:
         """Select draws straight from the one bitmap word: no guards and one priority, so
         the candidates are the enabled transitions."""
         return self.bitmap_words == 1 and not self.any_guard and len(set(self.prio_by_rank)) <= 1
+
+    @property
+    def draw_ranks(self) -> bool:
+        """Like :attr:`draw_bits` for a bitmap of several words (with at most one level of
+        summary): the enabled transitions are counted, and policy random draws the k-th."""
+        return (
+            self.bitmap_words > 1
+            and len(self.summary_levels) <= 1
+            and not self.any_guard
+            and len(set(self.prio_by_rank)) <= 1
+        )
 
     @property
     def scan_max_words(self) -> int:
@@ -645,8 +656,9 @@ def build_view(
     mode, fire = _firing_code(net, firing_code, token_type, token_max, rank, transitions)
     straight = mode != "tables"
     csrs = {
-        "pre": _csr([t.pre for t in net.transitions]),
-        "post": _csr([t.post for t in net.transitions]),
+        # what the firing code consumes and produces (the net change for zero-time ones)
+        "pre": _csr([fired_arcs(t)[0] for t in net.transitions]),
+        "post": _csr([fired_arcs(t)[1] for t in net.transitions]),
         "inhibit": _csr([t.inhibit for t in net.transitions]),
         "read": _csr([t.read for t in net.transitions]),
     }

@@ -168,6 +168,28 @@ def test_a_place_with_many_dependents_matches(code: str) -> None:
             )
 
 
+@pytest.mark.parametrize(("code", "n"), [("inline", 20), ("shaped", 100), ("tables", 100)])
+def test_random_draws_among_many_enabled_match(code: str, n: int) -> None:
+    """One priority, no guards, several bitmap words: policy random draws the k-th enabled
+    transition by rank from the count of enabled ones (draw_ranks), with many enabled at
+    once; 40 transitions are two words, 200 seven under one level of summary."""
+    b = NetBuilder("many")
+    for i in range(n):
+        b.place(f"P{i}", 1 + i % 3)
+    for i in range(n):
+        b.transition(f"T{i}", pre={f"P{i}": 1}, post={f"P{(i + 1) % n}": 1})
+        b.transition(
+            f"J{i}", pre={f"P{i}": 2}, post={f"P{(i + 7) % n}": 2}, inhibit={f"P{(i + 3) % n}": 4}
+        )
+    net = b.build()
+    view = build_view(net, firing_code=code)
+    assert view.draw_ranks and view.bitmap_words == (2 if n == 20 else 7)
+    exe = c_program(net, firing_code=code)
+    for seed in range(4):
+        assert_same(run_py(net, seed, "random", 3000, 300), run_c(exe, seed, "random", 3000, 300))
+    assert_same(run_py(net, 0, "order", 3000, 300), run_c(exe, 0, "order", 3000, 300))
+
+
 @pytest.mark.parametrize(
     ("code", "copies"), [(code, k) for k in (1, 4) for code in ("inline", "shaped", "tables")]
 )

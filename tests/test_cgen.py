@@ -259,12 +259,16 @@ def _chain(n: int) -> Net:
     return b.build()
 
 
+_ONE_TICK = Timing(TimingKind.FIXED, delay=1)  # consumed at the start, produced at the end
+
+
 def _mixed(n: int) -> Net:
-    """n transitions of n different shapes (each takes i + 1 tokens)."""
+    """n transitions of n different shapes (each takes i + 1 tokens and gives them back
+    when its delay is over)."""
     b = NetBuilder("mixed")
     b.place("A", 1)
     for i in range(n):
-        b.transition(f"T{i}", pre={"A": i + 1}, post={"A": i + 1})
+        b.transition(f"T{i}", pre={"A": i + 1}, post={"A": i + 1}, timing=_ONE_TICK)
     return b.build()
 
 
@@ -338,7 +342,12 @@ def test_auto_does_not_inline_code_that_grows_too_big() -> None:
         b.place(f"S{k}", 1)
     for i in range(15):  # weights are part of a shape: each transition its own
         b.place(f"A{i}", i + 1)
-        b.transition(f"T{i}", pre={**shared, f"A{i}": i + 1}, post={**shared, f"A{i}": i + 1})
+        b.transition(
+            f"T{i}",
+            pre={**shared, f"A{i}": i + 1},
+            post={**shared, f"A{i}": i + 1},
+            timing=_ONE_TICK,
+        )
     net = b.build()
     inline = build_view(net, firing_code="inline")
     assert sum(code_weight(fn.f) for fn in inline.fire_functions) > MAX_CODE_WEIGHT
@@ -358,7 +367,9 @@ def test_shaped_code_merges_transitions_that_differ_in_where_they_stand() -> Non
         b.place(f"S{k}", 1)
     for i in range(15):
         b.place(f"A{i}", 1)
-        b.transition(f"T{i}", pre={**shared, f"A{i}": 1}, post={**shared, f"A{i}": 1})
+        b.transition(
+            f"T{i}", pre={**shared, f"A{i}": 1}, post={**shared, f"A{i}": 1}, timing=_ONE_TICK
+        )
     net = b.build()
     v = build_view(net, firing_code="shaped")
     assert len(v.fire_functions) == 1
@@ -406,6 +417,29 @@ def test_inline_code_tests_only_the_thresholds_a_change_crosses() -> None:
         "(uint32_t)s->m[1U] < 1U": [("2U", False)],
         "(2U - (uint32_t)s->m[1U]) < 2U": [("2U", True)],
     }
+
+
+def test_zero_time_code_makes_only_the_net_change() -> None:
+    """An immediate transition without an action consumes and produces in one go: a place
+    it gives back what it took from is not touched; with an action (which may look at the
+    marking) or a delay, it is consumed and produced apart."""
+    b = NetBuilder("loop")
+    b.place("A", 2)
+    b.place("B", 1)
+    b.transition("T", pre={"A": 2, "B": 1}, post={"A": 1, "B": 1})
+    b.transition("U", pre={"B": 1}, post={"B": 1}, action=HostCall("act", ()))
+    b.transition("V", pre={"B": 1}, post={"B": 1}, timing=_ONE_TICK)
+    f = [fn.f for fn in build_view(b.build()).fire_functions]
+    assert [(c.place, c.weight) for c in f[0].consume] == [("0U", 1)] and not f[0].produce_now
+    assert [c.place for c in f[1].consume] == ["1U"] and [c.place for c in f[1].produce_now] == [
+        "1U"
+    ]
+    assert [c.place for c in f[2].consume] == ["1U"] and [c.place for c in f[2].produce_end] == [
+        "1U"
+    ]
+    tables = generate_c(b.build(), firing_code="tables")["loop.c"]
+    # pre arcs: T takes 1 from A (its net change), U and V take 1 from B
+    assert "static const uint8_t loop_pre_place[3] = {\n    0, 1, 1\n};" in tables
 
 
 def test_cli_compile_firing_code(tmp_path: Path) -> None:

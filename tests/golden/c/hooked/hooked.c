@@ -150,16 +150,29 @@ static inline void hooked_emit(hooked_t *s, hooked_event_kind_t kind, uint32_t s
 
 /* ------------------------------------------------------------------ enabling */
 
-/* Set / clear the enabled bit `bit` of bitmap word w (and the summary, kept only for a
- * bitmap of more than 4 words: select scans fewer words directly). */
+/* Set / clear the n enabled bits `bits` (all clear / all set before) of bitmap word w, and
+ * the summary, kept only for a bitmap of more than 4 words (select scans
+ * fewer words directly). */
+static inline void hooked_on_many(hooked_t *s, uint32_t w, uint32_t bits, uint32_t n)
+{
+    s->enabled[w] |= bits;
+    (void)n;
+}
+
+static inline void hooked_off_many(hooked_t *s, uint32_t w, uint32_t bits, uint32_t n)
+{
+    s->enabled[w] &= ~bits;
+    (void)n;
+}
+
 static inline void hooked_on(hooked_t *s, uint32_t w, uint32_t bit)
 {
-    s->enabled[w] |= bit;
+    hooked_on_many(s, w, bit, 1U);
 }
 
 static inline void hooked_off(hooked_t *s, uint32_t w, uint32_t bit)
 {
-    s->enabled[w] &= ~bit;
+    hooked_off_many(s, w, bit, 1U);
 }
 
 /* The quantity of segment seg: m[p] (even), m[p] + pending[p] (odd). */

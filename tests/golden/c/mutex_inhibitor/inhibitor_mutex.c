@@ -151,16 +151,29 @@ static inline void inhibitor_mutex_emit(inhibitor_mutex_t *s, inhibitor_mutex_ev
 
 /* ------------------------------------------------------------------ enabling */
 
-/* Set / clear the enabled bit `bit` of bitmap word w (and the summary, kept only for a
- * bitmap of more than 4 words: select scans fewer words directly). */
+/* Set / clear the n enabled bits `bits` (all clear / all set before) of bitmap word w, and
+ * the summary, kept only for a bitmap of more than 4 words (select scans
+ * fewer words directly). */
+static inline void inhibitor_mutex_on_many(inhibitor_mutex_t *s, uint32_t w, uint32_t bits, uint32_t n)
+{
+    s->enabled[w] |= bits;
+    (void)n;
+}
+
+static inline void inhibitor_mutex_off_many(inhibitor_mutex_t *s, uint32_t w, uint32_t bits, uint32_t n)
+{
+    s->enabled[w] &= ~bits;
+    (void)n;
+}
+
 static inline void inhibitor_mutex_on(inhibitor_mutex_t *s, uint32_t w, uint32_t bit)
 {
-    s->enabled[w] |= bit;
+    inhibitor_mutex_on_many(s, w, bit, 1U);
 }
 
 static inline void inhibitor_mutex_off(inhibitor_mutex_t *s, uint32_t w, uint32_t bit)
 {
-    s->enabled[w] &= ~bit;
+    inhibitor_mutex_off_many(s, w, bit, 1U);
 }
 
 /* The quantity of segment seg: m[p] (even), m[p] + pending[p] (odd). */

@@ -142,16 +142,29 @@ static inline void producer_consumer_emit(producer_consumer_t *s, producer_consu
 
 /* ------------------------------------------------------------------ enabling */
 
-/* Set / clear the enabled bit `bit` of bitmap word w (and the summary, kept only for a
- * bitmap of more than 4 words: select scans fewer words directly). */
+/* Set / clear the n enabled bits `bits` (all clear / all set before) of bitmap word w, and
+ * the summary, kept only for a bitmap of more than 4 words (select scans
+ * fewer words directly). */
+static inline void producer_consumer_on_many(producer_consumer_t *s, uint32_t w, uint32_t bits, uint32_t n)
+{
+    s->enabled[w] |= bits;
+    (void)n;
+}
+
+static inline void producer_consumer_off_many(producer_consumer_t *s, uint32_t w, uint32_t bits, uint32_t n)
+{
+    s->enabled[w] &= ~bits;
+    (void)n;
+}
+
 static inline void producer_consumer_on(producer_consumer_t *s, uint32_t w, uint32_t bit)
 {
-    s->enabled[w] |= bit;
+    producer_consumer_on_many(s, w, bit, 1U);
 }
 
 static inline void producer_consumer_off(producer_consumer_t *s, uint32_t w, uint32_t bit)
 {
-    s->enabled[w] &= ~bit;
+    producer_consumer_off_many(s, w, bit, 1U);
 }
 
 /* The quantity of segment seg: m[p] (even), m[p] + pending[p] (odd). */
