@@ -1,6 +1,7 @@
 """Differential tests: the generated C and the interpreter give identical traces.
 
-Every model in ``models/`` and random nets (Hypothesis) are run by the
+Every model in ``models/``, models of the public corpus and random nets (Hypothesis) are
+run by the
 interpreter (:class:`pnl.runtime.simulator.Simulator`) and by the generated C
 with its generated driver, for the same seed, policy, limits and host input
 schedule; the JSON Lines traces must be byte-identical.
@@ -12,6 +13,7 @@ import difflib
 from pathlib import Path
 
 import pytest
+from conftest import CORPUS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from test_c_harness import ROOT, c_program, need, run_c, run_py
@@ -168,22 +170,58 @@ def test_a_place_with_many_dependents_matches(code: str) -> None:
             )
 
 
+# MCC models nobody here wrote, of 36 to 1111 transitions (one to 35 bitmap words), with
+# self-loops, shared places read by dozens of transitions, and many enabled at once
+CORPUS_MODELS = [
+    "Philosophers-PT-000010",
+    "DrinkVendingMachine-PT-02",
+    "Peterson-PT-2",
+    "SharedMemory-PT-000010",
+    "Dekker-PT-010",
+    "Railroad-PT-005",
+    "TokenRing-PT-010",
+]
+
+
+@pytest.mark.parametrize("name", CORPUS_MODELS)
+def test_corpus_models_match_interpreter(name: str) -> None:
+    """Every firing form against the interpreter, policy random (and order), on models of
+    the corpus: untimed, so every firing is in instant 0."""
+    from pnl.compiler.pnml_read import load_pnml
+
+    path = CORPUS / "mcc" / name / "model.pnml"
+    if not path.is_file():
+        pytest.skip(f"{path} is not in the corpus")
+    net = load_pnml(str(path))
+    codes = ["shaped", "tables"] + (["inline"] if len(net.transitions) <= 256 else [])
+    for code in codes:
+        exe = c_program(net, firing_code=code)
+        for seed in range(2):
+            assert_same(run_py(net, seed, "random", 10, 400), run_c(exe, seed, "random", 10, 400))
+        assert_same(run_py(net, 0, "order", 10, 400), run_c(exe, 0, "order", 10, 400))
+
+
 @pytest.mark.parametrize(("code", "n"), [("inline", 20), ("shaped", 100), ("tables", 100)])
 def test_random_draws_among_many_enabled_match(code: str, n: int) -> None:
     """One priority, no guards, several bitmap words: policy random draws the k-th enabled
     transition by rank from the count of enabled ones (draw_ranks), with many enabled at
-    once; 40 transitions are two words, 200 seven under one level of summary."""
+    once, and 40 transitions in the middle that are never enabled (a word of them empty);
+    80 transitions are three words, 240 eight under one level of summary."""
     b = NetBuilder("many")
+    b.place("DEAD")
     for i in range(n):
         b.place(f"P{i}", 1 + i % 3)
     for i in range(n):
         b.transition(f"T{i}", pre={f"P{i}": 1}, post={f"P{(i + 1) % n}": 1})
+    for i in range(40):
+        b.transition(f"D{i}", pre={"DEAD": 1, f"P{i % n}": 1})
+    for i in range(n):
         b.transition(
             f"J{i}", pre={f"P{i}": 2}, post={f"P{(i + 7) % n}": 2}, inhibit={f"P{(i + 3) % n}": 4}
         )
     net = b.build()
     view = build_view(net, firing_code=code)
-    assert view.draw_ranks and view.bitmap_words == (2 if n == 20 else 7)
+    assert view.draw_ranks and view.bitmap_words == (3 if n == 20 else 8)
     exe = c_program(net, firing_code=code)
     for seed in range(4):
         assert_same(run_py(net, seed, "random", 3000, 300), run_c(exe, seed, "random", 3000, 300))
