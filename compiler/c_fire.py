@@ -13,7 +13,7 @@ leaves 0.  A transition with one condition has no count: its bit is set or clear
 at once.  The full enabling test of a transition never runs while firing.
 
 A place with more than :data:`MAX_INLINE_DEPENDENTS` conditions on it is handled by
-the generic table walk instead (``moved``, the same rule over the tables of
+the generic table walk instead (``rose`` / ``fell``, the same rule over the tables of
 :func:`pnl.compiler.c_conds.cross_tables`), which keeps the generated code linear in
 the size of the net.
 
@@ -95,7 +95,7 @@ class CWalk:
     """The table walk over the conditions of segment ``seg`` (C text) after it moved."""
 
     seg: str
-    up: str  # "true": the quantity grew
+    fn: str  # "rose" (the quantity grew) or "fell"
 
 
 @dataclass(frozen=True, slots=True)
@@ -266,7 +266,7 @@ def _crossings(
         if c.net.places[p].capacity is not None:
             moved.append((True, dtotal))
         return tuple(
-            CWalk(c.seg(vals, p, total), "true" if d > 0 else "false")
+            CWalk(c.seg(vals, p, total), "rose" if d > 0 else "fell")
             for total, d in moved
             if d != 0
         ), ()

@@ -208,64 +208,102 @@ static inline uint32_t hooked_quantity(const hooked_t *s, uint32_t seg)
     return (uint32_t)s->m[seg >> 1];
 }
 
-/* The conditions of group g were crossed and now hold (sat) or not: a count falls or rises,
- * a bit is set when a count reaches 0 and cleared when it leaves 0; a transition with one
- * condition has its bit set or cleared at once. */
-static inline void hooked_cross(hooked_t *s, uint32_t g, bool sat)
+/* The conditions of group g now hold: each count falls, and a bit is set when its count
+ * reaches 0; a transition with this one condition has its bit set at once. */
+static inline void hooked_holds(hooked_t *s, uint32_t g)
 {
     uint32_t e = hooked_ent_start[g];
     const uint32_t direct = hooked_ent_direct[g];
     const uint32_t end = hooked_ent_start[g + 1U];
-    if (sat) { /* two loops, not a test in one: this is the hot loop of a busy place */
-        for (; e < direct; e++) {
-            const uint32_t r = hooked_ent[e];
-            if (--s->unmet[r] == 0U) {
-                hooked_on(s, r >> 5, (uint32_t)1U << (r & 31U));
-            }
-        }
-        for (; e < end; e++) {
-            const uint32_t r = hooked_ent[e];
+    for (; e < direct; e++) {
+        const uint32_t r = hooked_ent[e];
+        if (--s->unmet[r] == 0U) {
             hooked_on(s, r >> 5, (uint32_t)1U << (r & 31U));
         }
-    } else {
-        for (; e < direct; e++) {
-            const uint32_t r = hooked_ent[e];
-            if (s->unmet[r]++ == 0U) {
-                hooked_off(s, r >> 5, (uint32_t)1U << (r & 31U));
-            }
-        }
-        for (; e < end; e++) {
-            const uint32_t r = hooked_ent[e];
+    }
+    for (; e < end; e++) {
+        const uint32_t r = hooked_ent[e];
+        hooked_on(s, r >> 5, (uint32_t)1U << (r & 31U));
+    }
+}
+
+/* The conditions of group g no longer hold: each count rises, and a bit is cleared when its
+ * count leaves 0; a transition with this one condition has its bit cleared at once. */
+static inline void hooked_fails(hooked_t *s, uint32_t g)
+{
+    uint32_t e = hooked_ent_start[g];
+    const uint32_t direct = hooked_ent_direct[g];
+    const uint32_t end = hooked_ent_start[g + 1U];
+    for (; e < direct; e++) {
+        const uint32_t r = hooked_ent[e];
+        if (s->unmet[r]++ == 0U) {
             hooked_off(s, r >> 5, (uint32_t)1U << (r & 31U));
+        }
+    }
+    for (; e < end; e++) {
+        const uint32_t r = hooked_ent[e];
+        hooked_off(s, r >> 5, (uint32_t)1U << (r & 31U));
+    }
+}
+
+/* The quantity of segment seg has just grown by w: the conditions whose threshold k it
+ * crossed (old < k <= new) flip, no others. */
+static void hooked_rose(hooked_t *s, uint32_t seg, uint32_t w)
+{
+    const uint32_t q = hooked_quantity(s, seg);
+    const uint32_t lo = q - w;
+    uint32_t g;
+    for (g = hooked_grp_start[seg]; g < hooked_grp_start[seg + 1U]; g++) {
+        const uint32_t k = hooked_grp_k[g];
+        if (k > q) {
+            break;
+        }
+        if (k > lo) {
+            if (hooked_grp_below[g] != 0U) {
+                hooked_fails(s, g);
+            } else {
+                hooked_holds(s, g);
+            }
         }
     }
 }
 
-/* The quantity of segment seg has just grown (up) or fallen by w: the conditions whose
- * threshold k it crossed (old < k <= new, or new < k <= old) flip, no others. */
-static inline void hooked_moved(hooked_t *s, uint32_t seg, uint32_t w, bool up)
+/* The quantity of segment seg has just fallen by w: the conditions whose threshold k it
+ * crossed (new < k <= old) flip, no others. */
+static void hooked_fell(hooked_t *s, uint32_t seg, uint32_t w)
 {
     const uint32_t q = hooked_quantity(s, seg);
-    const uint32_t lo = up ? q - w : q;
-    const uint32_t hi = up ? q : q + w;
+    const uint32_t hi = q + w;
     uint32_t g;
     for (g = hooked_grp_start[seg]; g < hooked_grp_start[seg + 1U]; g++) {
         const uint32_t k = hooked_grp_k[g];
         if (k > hi) {
             break;
         }
-        if (k > lo) {
-            hooked_cross(s, g, (hooked_grp_below[g] == 0U) == up);
+        if (k > q) {
+            if (hooked_grp_below[g] != 0U) {
+                hooked_holds(s, g);
+            } else {
+                hooked_fails(s, g);
+            }
         }
     }
 }
 
-/* m[p] changed by w tokens (up: grew); a capacity place's total moved with it. */
-static inline void hooked_marking_moved(hooked_t *s, uint32_t p, uint32_t w, bool up)
+/* m[p] grew / fell by w tokens; a capacity place's total moved with it. */
+static inline void hooked_marking_rose(hooked_t *s, uint32_t p, uint32_t w)
 {
-    hooked_moved(s, 2U * p, w, up);
+    hooked_rose(s, 2U * p, w);
     if (hooked_has_cap[p] != 0U) {
-        hooked_moved(s, 2U * p + 1U, w, up);
+        hooked_rose(s, 2U * p + 1U, w);
+    }
+}
+
+static inline void hooked_marking_fell(hooked_t *s, uint32_t p, uint32_t w)
+{
+    hooked_fell(s, 2U * p, w);
+    if (hooked_has_cap[p] != 0U) {
+        hooked_fell(s, 2U * p + 1U, w);
     }
 }
 
@@ -555,9 +593,9 @@ static inline int hooked_produce(hooked_t *s, uint32_t t, bool at_end)
             return HOOKED_E_OVERFLOW;
         }
         s->m[p] = (uint16_t)(s->m[p] + w);
-        hooked_moved(s, 2U * p, w, true);
+        hooked_rose(s, 2U * p, w);
         if (!at_end && hooked_has_cap[p] != 0U) {
-            hooked_moved(s, 2U * p + 1U, w, true);
+            hooked_rose(s, 2U * p + 1U, w);
         }
     }
     return HOOKED_OK;
@@ -597,7 +635,7 @@ static int hooked_start(hooked_t *s, uint32_t r)
     for (i = hooked_pre_start[t]; i < hooked_pre_start[t + 1U]; i++) {
         const uint32_t p = hooked_pre_place[i];
         s->m[p] = (uint16_t)(s->m[p] - hooked_pre_w[i]);
-        hooked_marking_moved(s, p, hooked_pre_w[i], false);
+        hooked_marking_fell(s, p, hooked_pre_w[i]);
     }
     hooked_action(s, t);
     rc = hooked_draw(s, t, &d);
@@ -619,7 +657,7 @@ static int hooked_start(hooked_t *s, uint32_t r)
             const uint32_t p = hooked_post_place[i];
             if (hooked_has_cap[p] != 0U) {
                 s->pending[p] = (uint16_t)(s->pending[p] + hooked_post_w[i]);
-                hooked_moved(s, 2U * p + 1U, hooked_post_w[i], true);
+                hooked_rose(s, 2U * p + 1U, hooked_post_w[i]);
             }
         }
         e.finish = s->now + d;
@@ -862,7 +900,7 @@ int hooked_inject(hooked_t *net, hooked_place_t place, uint32_t count)
         return HOOKED_E_CAPACITY;
     }
     net->m[p] = (uint16_t)(net->m[p] + count);
-    hooked_marking_moved(net, p, count, true);
+    hooked_marking_rose(net, p, count);
     net->host_changed = 1U;
     if (net->busy == 0U) {
         net->fresh = 1U;
@@ -895,7 +933,7 @@ int hooked_take(hooked_t *net, hooked_place_t place, uint32_t max,
     k = net->m[p] < max ? (uint32_t)net->m[p] : max;
     if (k > 0U) {
         net->m[p] = (uint16_t)(net->m[p] - k);
-        hooked_marking_moved(net, p, k, false);
+        hooked_marking_fell(net, p, k);
         net->host_changed = 1U;
         if (net->busy == 0U) {
             net->fresh = 1U;

@@ -182,62 +182,97 @@ static inline uint32_t inhibitor_mutex_quantity(const inhibitor_mutex_t *s, uint
     return (uint32_t)s->m[seg >> 1];
 }
 
-/* The conditions of group g were crossed and now hold (sat) or not: a count falls or rises,
- * a bit is set when a count reaches 0 and cleared when it leaves 0; a transition with one
- * condition has its bit set or cleared at once. */
-static inline void inhibitor_mutex_cross(inhibitor_mutex_t *s, uint32_t g, bool sat)
+/* The conditions of group g now hold: each count falls, and a bit is set when its count
+ * reaches 0; a transition with this one condition has its bit set at once. */
+static inline void inhibitor_mutex_holds(inhibitor_mutex_t *s, uint32_t g)
 {
     uint32_t e = inhibitor_mutex_ent_start[g];
     const uint32_t direct = inhibitor_mutex_ent_direct[g];
     const uint32_t end = inhibitor_mutex_ent_start[g + 1U];
-    if (sat) { /* two loops, not a test in one: this is the hot loop of a busy place */
-        for (; e < direct; e++) {
-            const uint32_t r = inhibitor_mutex_ent[e];
-            if (--s->unmet[r] == 0U) {
-                inhibitor_mutex_on(s, r >> 5, (uint32_t)1U << (r & 31U));
-            }
-        }
-        for (; e < end; e++) {
-            const uint32_t r = inhibitor_mutex_ent[e];
+    for (; e < direct; e++) {
+        const uint32_t r = inhibitor_mutex_ent[e];
+        if (--s->unmet[r] == 0U) {
             inhibitor_mutex_on(s, r >> 5, (uint32_t)1U << (r & 31U));
         }
-    } else {
-        for (; e < direct; e++) {
-            const uint32_t r = inhibitor_mutex_ent[e];
-            if (s->unmet[r]++ == 0U) {
-                inhibitor_mutex_off(s, r >> 5, (uint32_t)1U << (r & 31U));
-            }
-        }
-        for (; e < end; e++) {
-            const uint32_t r = inhibitor_mutex_ent[e];
+    }
+    for (; e < end; e++) {
+        const uint32_t r = inhibitor_mutex_ent[e];
+        inhibitor_mutex_on(s, r >> 5, (uint32_t)1U << (r & 31U));
+    }
+}
+
+/* The conditions of group g no longer hold: each count rises, and a bit is cleared when its
+ * count leaves 0; a transition with this one condition has its bit cleared at once. */
+static inline void inhibitor_mutex_fails(inhibitor_mutex_t *s, uint32_t g)
+{
+    uint32_t e = inhibitor_mutex_ent_start[g];
+    const uint32_t direct = inhibitor_mutex_ent_direct[g];
+    const uint32_t end = inhibitor_mutex_ent_start[g + 1U];
+    for (; e < direct; e++) {
+        const uint32_t r = inhibitor_mutex_ent[e];
+        if (s->unmet[r]++ == 0U) {
             inhibitor_mutex_off(s, r >> 5, (uint32_t)1U << (r & 31U));
+        }
+    }
+    for (; e < end; e++) {
+        const uint32_t r = inhibitor_mutex_ent[e];
+        inhibitor_mutex_off(s, r >> 5, (uint32_t)1U << (r & 31U));
+    }
+}
+
+/* The quantity of segment seg has just grown by w: the conditions whose threshold k it
+ * crossed (old < k <= new) flip, no others. */
+static void inhibitor_mutex_rose(inhibitor_mutex_t *s, uint32_t seg, uint32_t w)
+{
+    const uint32_t q = inhibitor_mutex_quantity(s, seg);
+    const uint32_t lo = q - w;
+    uint32_t g;
+    for (g = inhibitor_mutex_grp_start[seg]; g < inhibitor_mutex_grp_start[seg + 1U]; g++) {
+        const uint32_t k = inhibitor_mutex_grp_k[g];
+        if (k > q) {
+            break;
+        }
+        if (k > lo) {
+            if (inhibitor_mutex_grp_below[g] != 0U) {
+                inhibitor_mutex_fails(s, g);
+            } else {
+                inhibitor_mutex_holds(s, g);
+            }
         }
     }
 }
 
-/* The quantity of segment seg has just grown (up) or fallen by w: the conditions whose
- * threshold k it crossed (old < k <= new, or new < k <= old) flip, no others. */
-static inline void inhibitor_mutex_moved(inhibitor_mutex_t *s, uint32_t seg, uint32_t w, bool up)
+/* The quantity of segment seg has just fallen by w: the conditions whose threshold k it
+ * crossed (new < k <= old) flip, no others. */
+static void inhibitor_mutex_fell(inhibitor_mutex_t *s, uint32_t seg, uint32_t w)
 {
     const uint32_t q = inhibitor_mutex_quantity(s, seg);
-    const uint32_t lo = up ? q - w : q;
-    const uint32_t hi = up ? q : q + w;
+    const uint32_t hi = q + w;
     uint32_t g;
     for (g = inhibitor_mutex_grp_start[seg]; g < inhibitor_mutex_grp_start[seg + 1U]; g++) {
         const uint32_t k = inhibitor_mutex_grp_k[g];
         if (k > hi) {
             break;
         }
-        if (k > lo) {
-            inhibitor_mutex_cross(s, g, (inhibitor_mutex_grp_below[g] == 0U) == up);
+        if (k > q) {
+            if (inhibitor_mutex_grp_below[g] != 0U) {
+                inhibitor_mutex_holds(s, g);
+            } else {
+                inhibitor_mutex_fails(s, g);
+            }
         }
     }
 }
 
-/* m[p] changed by w tokens (up: grew); a capacity place's total moved with it. */
-static inline void inhibitor_mutex_marking_moved(inhibitor_mutex_t *s, uint32_t p, uint32_t w, bool up)
+/* m[p] grew / fell by w tokens; a capacity place's total moved with it. */
+static inline void inhibitor_mutex_marking_rose(inhibitor_mutex_t *s, uint32_t p, uint32_t w)
 {
-    inhibitor_mutex_moved(s, 2U * p, w, up);
+    inhibitor_mutex_rose(s, 2U * p, w);
+}
+
+static inline void inhibitor_mutex_marking_fell(inhibitor_mutex_t *s, uint32_t p, uint32_t w)
+{
+    inhibitor_mutex_fell(s, 2U * p, w);
 }
 
 /* The counts and the enabled bitmap from the marking (init). */
@@ -813,7 +848,7 @@ int inhibitor_mutex_inject(inhibitor_mutex_t *net, inhibitor_mutex_place_t place
         return INHIBITOR_MUTEX_E_CAPACITY;
     }
     net->m[p] = (uint16_t)(net->m[p] + count);
-    inhibitor_mutex_marking_moved(net, p, count, true);
+    inhibitor_mutex_marking_rose(net, p, count);
     net->host_changed = 1U;
     if (net->busy == 0U) {
         net->fresh = 1U;
@@ -846,7 +881,7 @@ int inhibitor_mutex_take(inhibitor_mutex_t *net, inhibitor_mutex_place_t place, 
     k = net->m[p] < max ? (uint32_t)net->m[p] : max;
     if (k > 0U) {
         net->m[p] = (uint16_t)(net->m[p] - k);
-        inhibitor_mutex_marking_moved(net, p, k, false);
+        inhibitor_mutex_marking_fell(net, p, k);
         net->host_changed = 1U;
         if (net->busy == 0U) {
             net->fresh = 1U;

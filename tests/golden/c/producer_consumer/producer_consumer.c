@@ -176,64 +176,102 @@ static inline uint32_t producer_consumer_quantity(const producer_consumer_t *s, 
     return (uint32_t)s->m[seg >> 1];
 }
 
-/* The conditions of group g were crossed and now hold (sat) or not: a count falls or rises,
- * a bit is set when a count reaches 0 and cleared when it leaves 0; a transition with one
- * condition has its bit set or cleared at once. */
-static inline void producer_consumer_cross(producer_consumer_t *s, uint32_t g, bool sat)
+/* The conditions of group g now hold: each count falls, and a bit is set when its count
+ * reaches 0; a transition with this one condition has its bit set at once. */
+static inline void producer_consumer_holds(producer_consumer_t *s, uint32_t g)
 {
     uint32_t e = producer_consumer_ent_start[g];
     const uint32_t direct = producer_consumer_ent_direct[g];
     const uint32_t end = producer_consumer_ent_start[g + 1U];
-    if (sat) { /* two loops, not a test in one: this is the hot loop of a busy place */
-        for (; e < direct; e++) {
-            const uint32_t r = producer_consumer_ent[e];
-            if (--s->unmet[r] == 0U) {
-                producer_consumer_on(s, r >> 5, (uint32_t)1U << (r & 31U));
-            }
-        }
-        for (; e < end; e++) {
-            const uint32_t r = producer_consumer_ent[e];
+    for (; e < direct; e++) {
+        const uint32_t r = producer_consumer_ent[e];
+        if (--s->unmet[r] == 0U) {
             producer_consumer_on(s, r >> 5, (uint32_t)1U << (r & 31U));
         }
-    } else {
-        for (; e < direct; e++) {
-            const uint32_t r = producer_consumer_ent[e];
-            if (s->unmet[r]++ == 0U) {
-                producer_consumer_off(s, r >> 5, (uint32_t)1U << (r & 31U));
-            }
-        }
-        for (; e < end; e++) {
-            const uint32_t r = producer_consumer_ent[e];
+    }
+    for (; e < end; e++) {
+        const uint32_t r = producer_consumer_ent[e];
+        producer_consumer_on(s, r >> 5, (uint32_t)1U << (r & 31U));
+    }
+}
+
+/* The conditions of group g no longer hold: each count rises, and a bit is cleared when its
+ * count leaves 0; a transition with this one condition has its bit cleared at once. */
+static inline void producer_consumer_fails(producer_consumer_t *s, uint32_t g)
+{
+    uint32_t e = producer_consumer_ent_start[g];
+    const uint32_t direct = producer_consumer_ent_direct[g];
+    const uint32_t end = producer_consumer_ent_start[g + 1U];
+    for (; e < direct; e++) {
+        const uint32_t r = producer_consumer_ent[e];
+        if (s->unmet[r]++ == 0U) {
             producer_consumer_off(s, r >> 5, (uint32_t)1U << (r & 31U));
+        }
+    }
+    for (; e < end; e++) {
+        const uint32_t r = producer_consumer_ent[e];
+        producer_consumer_off(s, r >> 5, (uint32_t)1U << (r & 31U));
+    }
+}
+
+/* The quantity of segment seg has just grown by w: the conditions whose threshold k it
+ * crossed (old < k <= new) flip, no others. */
+static void producer_consumer_rose(producer_consumer_t *s, uint32_t seg, uint32_t w)
+{
+    const uint32_t q = producer_consumer_quantity(s, seg);
+    const uint32_t lo = q - w;
+    uint32_t g;
+    for (g = producer_consumer_grp_start[seg]; g < producer_consumer_grp_start[seg + 1U]; g++) {
+        const uint32_t k = producer_consumer_grp_k[g];
+        if (k > q) {
+            break;
+        }
+        if (k > lo) {
+            if (producer_consumer_grp_below[g] != 0U) {
+                producer_consumer_fails(s, g);
+            } else {
+                producer_consumer_holds(s, g);
+            }
         }
     }
 }
 
-/* The quantity of segment seg has just grown (up) or fallen by w: the conditions whose
- * threshold k it crossed (old < k <= new, or new < k <= old) flip, no others. */
-static inline void producer_consumer_moved(producer_consumer_t *s, uint32_t seg, uint32_t w, bool up)
+/* The quantity of segment seg has just fallen by w: the conditions whose threshold k it
+ * crossed (new < k <= old) flip, no others. */
+static void producer_consumer_fell(producer_consumer_t *s, uint32_t seg, uint32_t w)
 {
     const uint32_t q = producer_consumer_quantity(s, seg);
-    const uint32_t lo = up ? q - w : q;
-    const uint32_t hi = up ? q : q + w;
+    const uint32_t hi = q + w;
     uint32_t g;
     for (g = producer_consumer_grp_start[seg]; g < producer_consumer_grp_start[seg + 1U]; g++) {
         const uint32_t k = producer_consumer_grp_k[g];
         if (k > hi) {
             break;
         }
-        if (k > lo) {
-            producer_consumer_cross(s, g, (producer_consumer_grp_below[g] == 0U) == up);
+        if (k > q) {
+            if (producer_consumer_grp_below[g] != 0U) {
+                producer_consumer_holds(s, g);
+            } else {
+                producer_consumer_fails(s, g);
+            }
         }
     }
 }
 
-/* m[p] changed by w tokens (up: grew); a capacity place's total moved with it. */
-static inline void producer_consumer_marking_moved(producer_consumer_t *s, uint32_t p, uint32_t w, bool up)
+/* m[p] grew / fell by w tokens; a capacity place's total moved with it. */
+static inline void producer_consumer_marking_rose(producer_consumer_t *s, uint32_t p, uint32_t w)
 {
-    producer_consumer_moved(s, 2U * p, w, up);
+    producer_consumer_rose(s, 2U * p, w);
     if (producer_consumer_has_cap[p] != 0U) {
-        producer_consumer_moved(s, 2U * p + 1U, w, up);
+        producer_consumer_rose(s, 2U * p + 1U, w);
+    }
+}
+
+static inline void producer_consumer_marking_fell(producer_consumer_t *s, uint32_t p, uint32_t w)
+{
+    producer_consumer_fell(s, 2U * p, w);
+    if (producer_consumer_has_cap[p] != 0U) {
+        producer_consumer_fell(s, 2U * p + 1U, w);
     }
 }
 
@@ -736,7 +774,7 @@ int producer_consumer_inject(producer_consumer_t *net, producer_consumer_place_t
         return PRODUCER_CONSUMER_E_CAPACITY;
     }
     net->m[p] = (uint16_t)(net->m[p] + count);
-    producer_consumer_marking_moved(net, p, count, true);
+    producer_consumer_marking_rose(net, p, count);
     net->host_changed = 1U;
     if (net->busy == 0U) {
         net->fresh = 1U;
@@ -769,7 +807,7 @@ int producer_consumer_take(producer_consumer_t *net, producer_consumer_place_t p
     k = net->m[p] < max ? (uint32_t)net->m[p] : max;
     if (k > 0U) {
         net->m[p] = (uint16_t)(net->m[p] - k);
-        producer_consumer_marking_moved(net, p, k, false);
+        producer_consumer_marking_fell(net, p, k);
         net->host_changed = 1U;
         if (net->busy == 0U) {
             net->fresh = 1U;
