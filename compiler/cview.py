@@ -231,8 +231,6 @@ class CView:
     any_long: bool  # some delay may reach CAL_BUCKETS (32): the in-flight heap is needed
     any_guard: bool
     any_action: bool
-    any_read: bool
-    any_inhibit: bool
     firing_mode: str  # "inline" | "shaped" | "tables" (see build_view)
     fire_functions: tuple[CFireFunction, ...]  # inline / shaped: the firing functions
     fire_of: tuple[str, ...]  # by rank: the transition's function's name suffix
@@ -721,8 +719,6 @@ def build_view(
         ),
         any_guard=any(t.guard is not None for t in net.transitions),
         any_action=any(t.action is not None for t in net.transitions),
-        any_read=any(t.read for t in net.transitions),
-        any_inhibit=any(t.inhibit for t in net.transitions),
         firing_mode=mode,
         fire_functions=fire.functions,
         fire_of=fire.of,

@@ -18,6 +18,7 @@ MODULES = [
     "pnl.compiler.pnml_read",
     "pnl.compiler.pnml_write",
     "pnl.compiler.pnl_writer",
+    "pnl.compiler.c_conds",
     "pnl.compiler.c_fire",
     "pnl.compiler.c_text",
     "pnl.compiler.cview",
