@@ -20,8 +20,16 @@ above what the token type holds or a capacity with no room makes the transition
 
 :func:`cross_tables` lays the conditions out for the C table walk: for each place
 quantity (*segment* ``2p`` is ``m[p]``, ``2p + 1`` is ``m[p] + pending[p]``) its
-*groups* of conditions of one threshold and direction, by threshold, each listing
-the ranks of the counted transitions, then of the one-condition ones.
+*groups* of conditions of one threshold and direction, by threshold.  A group
+with few transitions a bitmap word lists their ranks, the counted ones first; the
+walk visits them one at a time.  A *dense* one is cut into *runs*, one a word of
+the enabled bitmap: the mask of its transitions there, of its one-condition ones,
+and the ranks of the counted ones.  When a dense group's condition fails, the walk
+clears each run's mask at once (every one of them is disabled) and raises the
+counts; when it comes to hold, it lowers the counts and sets, in each run, the bits
+of the one-condition transitions and of the counts that reached 0, gathered in a
+register: no branch depends on a count, and which counts reach 0 follows the
+marking, as likely either way under policy random.
 
 >>> from pnl.build import NetBuilder
 >>> b = NetBuilder("c"); _ = b.place("A", 1); _ = b.place("B", capacity=1)
@@ -32,6 +40,12 @@ the ranks of the counted transitions, then of the one-condition ones.
 >>> x = cross_tables(conds, {0: 0, 1: 1}, 2)
 >>> x.grp_start, x.grp_k, x.grp_below, x.ent, x.ent_direct
 ((0, 1, 1, 2, 3), (1, 1, 1), (0, 0, 1), (0, 1, 0), (1, 1, 3))
+>>> y = cross_tables([conds[0]] * 3, {0: 0, 1: 1, 2: 33}, 2)  # 3 in 2 words: sparse
+>>> y.ent, y.ent_start, y.run_start, y.run_word, y.run_mask, y.run_ent, y.run_rank
+((0, 1, 33, 0, 1, 33), (0, 3, 6), (0, 0, 0), (0,), (0,), (0,), (0,))
+>>> z = cross_tables([conds[0]] * 4, {0: 0, 1: 1, 2: 33, 3: 34}, 2)  # 4 in 2: dense
+>>> z.ent_start, z.run_start, z.run_word, z.run_mask, z.run_ent, z.run_rank
+((0, 0, 0), (0, 2, 4), (0, 1, 0, 1), (3, 6, 3, 6), (0, 2, 4, 6, 8), (0, 1, 33, 34, 0, 1, 33, 34))
 """
 
 from __future__ import annotations
@@ -92,14 +106,29 @@ def conditions(net: Net, token_max: int) -> tuple[tuple[Cond, ...] | None, ...]:
     return tuple(transition_conditions(net, t, token_max) for t in net.transitions)
 
 
+# A group is walked by runs when it has at least this many transitions a bitmap word on
+# average; a group spread thinly over the words (TokenRing-PT-010: 20 transitions in 16
+# words) costs less one transition at a time.
+DENSE_PER_RUN = 2
+
+
 @dataclass(frozen=True, slots=True)
 class CrossTables:
     """The conditions as the C table walk reads them (each list padded to one entry).
 
     Segment ``s``'s groups are ``grp_start[s] .. grp_start[s+1]-1``, by threshold
-    ``grp_k``; group ``g``'s ranks are ``ent[ent_start[g] .. ent_start[g+1]-1]``, the
-    counted ones before ``ent_direct[g]``.  ``unmet0[rank]`` is 1 for a transition
-    that is never enabled, else 0 (the counts start from it).
+    ``grp_k``.  A group's transitions are listed in one of two ways:
+
+    * *sparse* (one at a time): ranks ``ent[ent_start[g] .. ent_start[g+1]-1]``, the
+      counted ones before ``ent_direct[g]``;
+    * *dense* (by bitmap word): its *runs* ``run_start[g] .. run_start[g+1]-1``, run
+      ``j`` being word ``run_word[j]`` with ``run_mask[j]`` the bits of all the group's
+      transitions there, ``run_direct[j]`` those with this one condition, and the ranks
+      of the counted ones ``run_rank[run_ent[j] .. run_ent[j+1]-1]``;
+      ``grp_ndirect[g]`` counts its one-condition transitions (0 for a sparse group).
+
+    ``unmet0[rank]`` is 1 for a transition that is never enabled, else 0 (the counts
+    start from it).
     """
 
     grp_start: tuple[int, ...]
@@ -108,12 +137,23 @@ class CrossTables:
     ent_start: tuple[int, ...]
     ent_direct: tuple[int, ...]
     ent: tuple[int, ...]
+    grp_ndirect: tuple[int, ...]
+    run_start: tuple[int, ...]
+    run_word: tuple[int, ...]
+    run_mask: tuple[int, ...]
+    run_direct: tuple[int, ...]
+    run_ent: tuple[int, ...]
+    run_rank: tuple[int, ...]
     unmet0: tuple[int, ...]
     max_conditions: int  # of one transition: the counts stay below or at this
 
     @property
     def n_groups(self) -> int:
         return len(self.ent_start) - 1
+
+    @property
+    def n_runs(self) -> int:
+        return len(self.run_ent) - 1
 
 
 def cross_tables(
@@ -133,6 +173,13 @@ def cross_tables(
     ent_start = [0]
     ent_direct: list[int] = []
     ent: list[int] = []
+    grp_ndirect: list[int] = []
+    run_start = [0]
+    run_word: list[int] = []
+    run_mask: list[int] = []
+    run_direct: list[int] = []
+    run_ent = [0]
+    run_rank: list[int] = []
     keys = sorted(groups)
     i = 0
     for seg in range(2 * n_places):
@@ -141,10 +188,24 @@ def cross_tables(
             counted, direct = groups[keys[i]]
             grp_k.append(k)
             grp_below.append(int(below))
-            ent.extend(sorted(counted))
-            ent_direct.append(len(ent))
-            ent.extend(sorted(direct))
+            words = sorted({r >> 5 for r in counted + direct})
+            if len(counted) + len(direct) >= DENSE_PER_RUN * len(words):
+                grp_ndirect.append(len(direct))
+                for w in words:
+                    run_word.append(w)
+                    run_mask.append(sum(1 << (r & 31) for r in counted + direct if r >> 5 == w))
+                    run_direct.append(sum(1 << (r & 31) for r in direct if r >> 5 == w))
+                    run_rank.extend(sorted(r for r in counted if r >> 5 == w))
+                    run_ent.append(len(run_rank))
+            else:
+                grp_ndirect.append(0)
+                ent.extend(sorted(counted))
+                ent_direct.append(len(ent))
+                ent.extend(sorted(direct))
+            if len(ent_direct) < len(grp_k):  # a dense group: no sparse entries
+                ent_direct.append(len(ent))
             ent_start.append(len(ent))
+            run_start.append(len(run_word))
             i += 1
         grp_start.append(len(grp_k))
     unmet0 = [0] * len(conds)
@@ -158,6 +219,13 @@ def cross_tables(
         tuple(ent_start),
         tuple(ent_direct) or (0,),
         tuple(ent) or (0,),
+        tuple(grp_ndirect) or (0,),
+        tuple(run_start),
+        tuple(run_word) or (0,),
+        tuple(run_mask) or (0,),
+        tuple(run_direct) or (0,),
+        tuple(run_ent),
+        tuple(run_rank) or (0,),
         tuple(unmet0) or (0,),
         max((len(cs) for cs in conds if cs), default=1),
     )

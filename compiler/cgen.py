@@ -43,6 +43,15 @@ def ctable(values: Iterable[int | str], per_line: int = 12) -> str:
     return ",\n".join("    " + line for line in lines)
 
 
+def chex(values: Iterable[int], per_line: int = 6) -> str:
+    """:func:`ctable` of 32-bit masks, in hexadecimal.
+
+    >>> print(chex([1, 0x80000000]))
+        0x00000001U, 0x80000000U
+    """
+    return ctable((f"0x{v:08X}U" for v in values), per_line)
+
+
 def _environment() -> jinja2.Environment:
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATES)),
@@ -53,6 +62,7 @@ def _environment() -> jinja2.Environment:
         autoescape=False,
     )
     env.filters["ctable"] = ctable
+    env.filters["chex"] = chex
     return env
 
 

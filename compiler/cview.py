@@ -217,6 +217,9 @@ class CView:
     trans_ix_type: str
     arc_ix_type: str
     grp_ix_type: str  # indices of cross.grp_* (groups of conditions)
+    run_ix_type: str  # indices of cross.run_* (a group's bitmap words)
+    rank_ent_ix_type: str  # indices of cross.run_rank
+    word_ix_type: str  # indices of enabled[] (bitmap words)
     ent_ix_type: str  # indices of cross.ent
     thr_type: str  # thresholds of conditions in the table
     quantity_type: str  # a place quantity, m or m + pending (uint32_t or uint64_t)
@@ -409,10 +412,15 @@ class CLevel:
         return f"s->summary[{self.base}(w >> {5 * self.k})]"
 
     @property
+    def shift_of_w(self) -> str:
+        """C: the index, in that word, of the bit that stands for bitmap word ``w``."""
+        inner = "w" if self.k == 1 else f"(w >> {5 * (self.k - 1)})"
+        return f"({inner} & 31U)"
+
+    @property
     def bit_of_w(self) -> str:
         """C: the bit of that word that stands for bitmap word ``w``."""
-        inner = "w" if self.k == 1 else f"(w >> {5 * (self.k - 1)})"
-        return f"((uint32_t)1U << ({inner} & 31U))"
+        return f"((uint32_t)1U << {self.shift_of_w})"
 
 
 @dataclass(frozen=True, slots=True)
@@ -700,6 +708,9 @@ def build_view(
         trans_ix_type=uint_type(max(nt, 1)),
         arc_ix_type=uint_type(max(longest, 1)),
         grp_ix_type=uint_type(max(cross.n_groups, 1)),
+        run_ix_type=uint_type(max(cross.n_runs, 1)),
+        rank_ent_ix_type=uint_type(max(len(cross.run_rank), 1)),
+        word_ix_type=uint_type(max(words - 1, 1)),
         ent_ix_type=uint_type(max(len(cross.ent), 1)),
         thr_type=uint_type(max(cross.grp_k)),
         quantity_type="uint64_t" if token_max >= 2**31 else "uint32_t",

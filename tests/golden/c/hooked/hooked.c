@@ -44,9 +44,12 @@ static const uint8_t hooked_host[4] = {
 /* The conditions of the transitions (compiler/c_conds.py), by place quantity: segment 2p is
  * m[p], segment 2p + 1 is m[p] + pending[p].  Segment s's groups are grp_start[s] ..
  * grp_start[s+1]-1, by threshold k: a condition holds while the quantity is >= k (below = 0:
- * pre and read arcs) or < k (below = 1: inhibitor arcs, capacities).  Group g's transitions
- * (ranks) are ent[ent_start[g] .. ent_start[g+1]-1]: those counted in unmet[] first, from
- * ent_direct[g] on those with this one condition.  unmet0: 1 for one never enabled. */
+ * pre and read arcs) or < k (below = 1: inhibitor arcs, capacities).  A group's transitions
+ * (ranks) are listed one of two ways.  Sparse: ent[ent_start[g] .. ent_start[g+1]-1], those
+ * counted in unmet[] first, from ent_direct[g] on those with this one condition.  Dense (many
+ * in one bitmap word): its runs run_start[g] .. run_start[g+1]-1, one a word run_word[j],
+ * run_mask the bits of all of them there, run_direct those with this one condition, the
+ * counted ones' ranks run_rank[run_ent[j] .. run_ent[j+1]-1].  unmet0: 1 for one never enabled. */
 static const uint8_t hooked_grp_start[9] = {
     0, 1, 1, 2, 2, 3, 4, 5, 5
 };
@@ -184,7 +187,7 @@ static inline uint32_t hooked_quantity(const hooked_t *s, uint32_t seg)
     return (uint32_t)s->m[seg >> 1];
 }
 
-/* The conditions of group g now hold: each count falls, and a bit is set when its count
+/* The condition of group g now holds: each count falls, and a bit is set when its count
  * reaches 0; a transition with this one condition has its bit set at once. */
 static inline void hooked_holds(hooked_t *s, uint32_t g)
 {
@@ -203,7 +206,7 @@ static inline void hooked_holds(hooked_t *s, uint32_t g)
     }
 }
 
-/* The conditions of group g no longer hold: each count rises, and a bit is cleared when its
+/* The condition of group g no longer holds: each count rises, and a bit is cleared when its
  * count leaves 0; a transition with this one condition has its bit cleared at once. */
 static inline void hooked_fails(hooked_t *s, uint32_t g)
 {
@@ -283,7 +286,8 @@ static inline void hooked_marking_fell(hooked_t *s, uint32_t p, uint32_t w)
     }
 }
 
-/* The counts and the enabled bitmap from the marking (init). */
+/* The counts and the enabled bitmap from the marking (init).  A one-condition transition
+ * has no count: its bit is that condition (counted here for a moment, then reset). */
 static void hooked_count_all(hooked_t *s)
 {
     uint32_t i;
@@ -307,7 +311,6 @@ static void hooked_count_all(hooked_t *s)
             hooked_on(s, i >> 5, (uint32_t)1U << (i & 31U));
         }
     }
-    /* one-condition transitions have no count: theirs stays 0 */
     for (g = 0U; g < 5U; g++) {
         for (e = hooked_ent_direct[g]; e < hooked_ent_start[g + 1U]; e++) {
             s->unmet[hooked_ent[e]] = 0U;

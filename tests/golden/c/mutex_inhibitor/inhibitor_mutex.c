@@ -44,9 +44,12 @@ static const uint8_t inhibitor_mutex_host[6] = {
 /* The conditions of the transitions (compiler/c_conds.py), by place quantity: segment 2p is
  * m[p], segment 2p + 1 is m[p] + pending[p].  Segment s's groups are grp_start[s] ..
  * grp_start[s+1]-1, by threshold k: a condition holds while the quantity is >= k (below = 0:
- * pre and read arcs) or < k (below = 1: inhibitor arcs, capacities).  Group g's transitions
- * (ranks) are ent[ent_start[g] .. ent_start[g+1]-1]: those counted in unmet[] first, from
- * ent_direct[g] on those with this one condition.  unmet0: 1 for one never enabled. */
+ * pre and read arcs) or < k (below = 1: inhibitor arcs, capacities).  A group's transitions
+ * (ranks) are listed one of two ways.  Sparse: ent[ent_start[g] .. ent_start[g+1]-1], those
+ * counted in unmet[] first, from ent_direct[g] on those with this one condition.  Dense (many
+ * in one bitmap word): its runs run_start[g] .. run_start[g+1]-1, one a word run_word[j],
+ * run_mask the bits of all of them there, run_direct those with this one condition, the
+ * counted ones' ranks run_rank[run_ent[j] .. run_ent[j+1]-1].  unmet0: 1 for one never enabled. */
 static const uint8_t inhibitor_mutex_grp_start[13] = {
     0, 1, 1, 3, 3, 5, 5, 6, 6, 7, 7, 9,
     9
@@ -182,7 +185,7 @@ static inline uint32_t inhibitor_mutex_quantity(const inhibitor_mutex_t *s, uint
     return (uint32_t)s->m[seg >> 1];
 }
 
-/* The conditions of group g now hold: each count falls, and a bit is set when its count
+/* The condition of group g now holds: each count falls, and a bit is set when its count
  * reaches 0; a transition with this one condition has its bit set at once. */
 static inline void inhibitor_mutex_holds(inhibitor_mutex_t *s, uint32_t g)
 {
@@ -201,7 +204,7 @@ static inline void inhibitor_mutex_holds(inhibitor_mutex_t *s, uint32_t g)
     }
 }
 
-/* The conditions of group g no longer hold: each count rises, and a bit is cleared when its
+/* The condition of group g no longer holds: each count rises, and a bit is cleared when its
  * count leaves 0; a transition with this one condition has its bit cleared at once. */
 static inline void inhibitor_mutex_fails(inhibitor_mutex_t *s, uint32_t g)
 {
@@ -275,7 +278,8 @@ static inline void inhibitor_mutex_marking_fell(inhibitor_mutex_t *s, uint32_t p
     inhibitor_mutex_fell(s, 2U * p, w);
 }
 
-/* The counts and the enabled bitmap from the marking (init). */
+/* The counts and the enabled bitmap from the marking (init).  A one-condition transition
+ * has no count: its bit is that condition (counted here for a moment, then reset). */
 static void inhibitor_mutex_count_all(inhibitor_mutex_t *s)
 {
     uint32_t i;
@@ -299,7 +303,6 @@ static void inhibitor_mutex_count_all(inhibitor_mutex_t *s)
             inhibitor_mutex_on(s, i >> 5, (uint32_t)1U << (i & 31U));
         }
     }
-    /* one-condition transitions have no count: theirs stays 0 */
     for (g = 0U; g < 9U; g++) {
         for (e = inhibitor_mutex_ent_direct[g]; e < inhibitor_mutex_ent_start[g + 1U]; e++) {
             s->unmet[inhibitor_mutex_ent[e]] = 0U;
