@@ -15,7 +15,10 @@ at once.  The full enabling test of a transition never runs while firing.
 A place with more than :data:`MAX_INLINE_DEPENDENTS` conditions on it is handled by
 the generic table walk instead (``rose`` / ``fell``, the same rule over the tables of
 :func:`pnl.compiler.c_conds.cross_tables`), which keeps the generated code linear in
-the size of the net.
+the size of the net; the walk's dense groups update their counts without branching on
+them, so for many conditions it is as fast as the straight-line tests, or faster under
+random draws (``bench/bench_c.py``: 8 rather than 16 made Anderson-PT-04's shaped code
+a sixth of the size and 1.45 times as fast, and changed no other model measurably).
 
 :func:`firings` returns one :class:`CFiring` a transition: the C expressions
 and constants the template ``fire_inline.c.j2`` prints (it does no arithmetic),
@@ -51,7 +54,7 @@ from pnl.compiler.c_conds import Cond, conditions
 from pnl.compiler.c_text import c_double, comment_text, where
 from pnl.ir import Arcs, Net, TimingKind, Transition
 
-MAX_INLINE_DEPENDENTS = 16
+MAX_INLINE_DEPENDENTS = 8
 CAL_BUCKETS = 32  # must match the calendar of net.c.j2
 
 

@@ -332,15 +332,16 @@ def test_shaped_parameters_are_laid_out_by_rank() -> None:
 
 
 def test_auto_does_not_inline_code_that_grows_too_big() -> None:
-    """Few transitions, but each production re-checks many transitions with long tests."""
-    from pnl.compiler.c_fire import code_weight
+    """Few transitions, but each production re-checks many transitions with long tests
+    (as many on each shared place as the straight-line code takes before the table walk)."""
+    from pnl.compiler.c_fire import MAX_INLINE_DEPENDENTS, code_weight
     from pnl.compiler.cview import MAX_CODE_WEIGHT
 
     b = NetBuilder("heavy")
-    shared = {f"S{k}": 1 for k in range(10)}
-    for k in range(10):
+    shared = {f"S{k}": 1 for k in range(40)}
+    for k in range(40):
         b.place(f"S{k}", 1)
-    for i in range(15):  # weights are part of a shape: each transition its own
+    for i in range(MAX_INLINE_DEPENDENTS):  # weights are part of a shape: each its own
         b.place(f"A{i}", i + 1)
         b.transition(
             f"T{i}",
@@ -351,21 +352,29 @@ def test_auto_does_not_inline_code_that_grows_too_big() -> None:
     net = b.build()
     inline = build_view(net, firing_code="inline")
     assert sum(code_weight(fn.f) for fn in inline.fire_functions) > MAX_CODE_WEIGHT
+    assert not any(
+        ch.walks
+        for fn in inline.fire_functions
+        for ch in (*fn.f.consume, *fn.f.produce_now, *fn.f.produce_end)
+    )
     shaped = build_view(net, firing_code="shaped")  # each its own shape: no smaller
-    assert len(shaped.fire_functions) == 15
+    assert len(shaped.fire_functions) == MAX_INLINE_DEPENDENTS
     assert sum(code_weight(fn.f) for fn in shaped.fire_functions) > MAX_CODE_WEIGHT
     assert build_view(net).firing_mode == "tables"
 
 
 def test_shaped_code_merges_transitions_that_differ_in_where_they_stand() -> None:
-    """15 transitions that each re-check all 15 after changing the shared places: the own
-    bit is written from the rank r, and the own re-check comes first, so the order of the
-    dependents (where each transition stands among them) does not split shapes."""
+    """Transitions that each re-check all the others after changing the shared places
+    (straight-line tests, no table walk): the own bit is written from the rank r, and the
+    own re-check comes first, so the order of the dependents (where each transition
+    stands among them) does not split shapes."""
+    from pnl.compiler.c_fire import MAX_INLINE_DEPENDENTS
+
     b = NetBuilder("heavy")
     shared = {f"S{k}": 1 for k in range(10)}
     for k in range(10):
         b.place(f"S{k}", 1)
-    for i in range(15):
+    for i in range(MAX_INLINE_DEPENDENTS):
         b.place(f"A{i}", 1)
         b.transition(
             f"T{i}", pre={**shared, f"A{i}": 1}, post={**shared, f"A{i}": 1}, timing=_ONE_TICK
