@@ -15,10 +15,12 @@ at once.  The full enabling test of a transition never runs while firing.
 A place with more than :data:`MAX_INLINE_DEPENDENTS` conditions on it is handled by
 the generic table walk instead (``rose`` / ``fell``, the same rule over the tables of
 :func:`pnl.compiler.c_conds.cross_tables`), which keeps the generated code linear in
-the size of the net; the walk's dense groups update their counts without branching on
-them, so for many conditions it is as fast as the straight-line tests, or faster under
-random draws (``bench/bench_c.py``: 8 rather than 16 made Anderson-PT-04's shaped code
-a sixth of the size and 1.45 times as fast, and changed no other model measurably).
+the size of the net.  When the shaped code of a net is too big for ``auto``, it is
+tried again with the walk from :data:`FEW_INLINE_DEPENDENTS` conditions on, before the
+net gets the table walk for everything: the walk's dense groups update their counts
+without branching on them, so the code shrinks without losing much (Anderson-PT-04:
+49 KB of code instead of 284 KB, 1.4 times as fast as the table walk; at 8 for every
+net, SharedMemory-PT-000010 would be 15% slower).
 
 :func:`firings` returns one :class:`CFiring` a transition: the C expressions
 and constants the template ``fire_inline.c.j2`` prints (it does no arithmetic),
@@ -54,7 +56,10 @@ from pnl.compiler.c_conds import Cond, conditions
 from pnl.compiler.c_text import c_double, comment_text, where
 from pnl.ir import Arcs, Net, TimingKind, Transition
 
-MAX_INLINE_DEPENDENTS = 8
+MAX_INLINE_DEPENDENTS = 16
+# ``auto`` retries the shaped code with this limit before it gives a net the table walk
+# (compiler/cview.py): the code shrinks, and the walk's dense groups keep it fast
+FEW_INLINE_DEPENDENTS = 8
 CAL_BUCKETS = 32  # must match the calendar of net.c.j2
 
 
@@ -201,8 +206,16 @@ _PRODUCE_END = (+1, 0)  # pending[p] -= w and m[p] += w
 class _Conditions:
     """The C text of one net's quantities, thresholds and bits."""
 
-    def __init__(self, net: Net, token_type: str, token_max: int, rank: Mapping[int, int]) -> None:
+    def __init__(
+        self,
+        net: Net,
+        token_type: str,
+        token_max: int,
+        rank: Mapping[int, int],
+        max_inline: int = MAX_INLINE_DEPENDENTS,
+    ) -> None:
         self.net = net
+        self.max_inline = max_inline  # more conditions on a place: the table walk
         self.token_max = token_max
         self.rank = rank
         self.wide = token_type in ("uint32_t", "uint64_t")
@@ -264,7 +277,7 @@ def _crossings(
     """The threshold tests after place ``p`` changed by ``w`` as ``move`` says; or, with too
     many conditions on ``p``, the table walks of the quantities that moved."""
     dm, dtotal = move
-    if len(c.on[p]) > MAX_INLINE_DEPENDENTS:
+    if len(c.on[p]) > c.max_inline:
         moved = [(False, dm)]
         if c.net.places[p].capacity is not None:
             moved.append((True, dtotal))
@@ -397,13 +410,15 @@ def firings(
     rank: Mapping[int, int],
     shaped: bool = False,
     actions: Mapping[int, tuple[str | None, str]] | None = None,
+    max_inline: int = MAX_INLINE_DEPENDENTS,
 ) -> tuple[tuple[CFiring, tuple[int, ...]], ...]:
     """The code of every transition of ``net`` with its parameter block.
 
     ``token_type``/``token_max`` are the marking's C type and its largest value,
     ``rank[t]`` the position of transition ``t`` in the enabled bitmap,
-    ``actions[t]`` its host action (hook field, ``", args"``) if any.
+    ``actions[t]`` its host action (hook field, ``", args"``) if any; a place with
+    more than ``max_inline`` conditions on it goes through the table walk.
     """
-    c = _Conditions(net, token_type, token_max, rank)
+    c = _Conditions(net, token_type, token_max, rank, max_inline)
     acts = actions or {}
     return tuple(firing(c, t, acts.get(t.index, (None, "")), shaped) for t in net.transitions)

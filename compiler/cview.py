@@ -24,11 +24,11 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from pnl.compiler.c_conds import CrossTables, conditions, cross_tables
-from pnl.compiler.c_fire import CFiring, code_weight, fired_arcs, firings
+from pnl.compiler.c_fire import FEW_INLINE_DEPENDENTS, CFiring, code_weight, fired_arcs, firings
 from pnl.compiler.c_text import c_double, c_ident, c_string, comment_text, where
 from pnl.diagnostics import Diagnostics
 from pnl.ir import HostRole, Net, Timing, TimingKind
@@ -462,6 +462,19 @@ def _summary_levels(words: int) -> tuple[CLevel, ...]:
     return tuple(levels)
 
 
+def _shapes(fs: Sequence[tuple[CFiring, tuple[int, ...]]]) -> dict[CFiring, int]:
+    """The distinct firings of ``fs`` (shaped), numbered in order of first use."""
+    shapes: dict[CFiring, int] = {}
+    for f, _ in fs:
+        shapes.setdefault(f, len(shapes))
+    return shapes
+
+
+def _too_big(shapes: Mapping[CFiring, int]) -> bool:
+    """More shapes, or heavier code, than ``auto`` gives shaped code."""
+    return len(shapes) > SHAPED_MAX_FUNCTIONS or sum(map(code_weight, shapes)) > MAX_CODE_WEIGHT
+
+
 def _firing_code(
     net: Net,
     code: str,
@@ -490,12 +503,14 @@ def _firing_code(
             tuple(fs[i][0].may_fly for i in by_rank),
         )
     fs = firings(net, token_type, token_max, rank, shaped=True, actions=actions)
-    shapes: dict[CFiring, int] = {}
-    for f, _ in fs:
-        shapes.setdefault(f, len(shapes))
-    big = sum(code_weight(f) for f in shapes) > MAX_CODE_WEIGHT
-    if code == "auto" and (len(shapes) > SHAPED_MAX_FUNCTIONS or big):
-        return "tables", _Fire()
+    shapes = _shapes(fs)
+    if code == "auto" and _too_big(shapes):
+        # the table walk from fewer conditions on a place on: smaller code, often enough
+        few = FEW_INLINE_DEPENDENTS
+        fs = firings(net, token_type, token_max, rank, True, actions, max_inline=few)
+        shapes = _shapes(fs)
+        if _too_big(shapes):
+            return "tables", _Fire()
     start = [0]
     params: list[int] = []
     for i in by_rank:
@@ -533,7 +548,9 @@ def build_view(
     walking the arc tables: code size independent of the net) or ``auto``: inline
     up to :data:`INLINE_MAX_TRANSITIONS` transitions, else shaped up to
     :data:`SHAPED_MAX_FUNCTIONS` shapes, either only while the code weighs at most
-    :data:`MAX_CODE_WEIGHT`, else tables.
+    :data:`MAX_CODE_WEIGHT`; shaped code too big is tried again with the table walk
+    for the places of more than :data:`~pnl.compiler.c_fire.FEW_INLINE_DEPENDENTS`
+    conditions, and only if that is still too big, tables.
     Raises :class:`~pnl.diagnostics.PnlError` when the net cannot be expressed.
     """
     diags = Diagnostics()

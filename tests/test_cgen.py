@@ -363,6 +363,41 @@ def test_auto_does_not_inline_code_that_grows_too_big() -> None:
     assert build_view(net).firing_mode == "tables"
 
 
+def test_auto_falls_back_to_the_walk_for_crowded_places() -> None:
+    """Shaped code too big with straight-line tests for the 16 conditions on each shared
+    place: ``auto`` retries with the table walk from 8 conditions on, and keeps shaped code
+    (smaller, one walk call a change of a shared place) rather than the walk for all."""
+    from pnl.compiler.c_fire import FEW_INLINE_DEPENDENTS, MAX_INLINE_DEPENDENTS, code_weight
+    from pnl.compiler.cview import MAX_CODE_WEIGHT
+
+    b = NetBuilder("crowd")
+    shared = {f"S{k}": 1 for k in range(10)}
+    for k in range(10):
+        b.place(f"S{k}", 1)
+    for i in range(MAX_INLINE_DEPENDENTS):  # weights are part of a shape: each its own
+        b.place(f"A{i}", i + 1)
+        b.transition(
+            f"T{i}",
+            pre={**shared, f"A{i}": i + 1},
+            post={**shared, f"A{i}": i + 1},
+            timing=_ONE_TICK,
+        )
+    net = b.build()
+    assert FEW_INLINE_DEPENDENTS < MAX_INLINE_DEPENDENTS
+    shaped = build_view(net, firing_code="shaped")  # straight-line tests: too heavy
+    assert sum(code_weight(fn.f) for fn in shaped.fire_functions) > MAX_CODE_WEIGHT
+    auto = build_view(net)
+    assert auto.firing_mode == "shaped"
+    assert sum(code_weight(fn.f) for fn in auto.fire_functions) <= MAX_CODE_WEIGHT
+    for fn in auto.fire_functions:  # the 10 shared places walked, the own place tested
+        for changes in (fn.f.consume, fn.f.produce_end):
+            assert [(len(ch.walks), len(ch.crossings)) for ch in changes] == [(1, 0)] * 10 + [
+                (0, 1)
+            ]
+    text = generate_c(net)["crowd.c"]
+    assert "crowd_fell(s, " in text and "crowd_rose(s, " in text
+
+
 def test_shaped_code_merges_transitions_that_differ_in_where_they_stand() -> None:
     """Transitions that each re-check all the others after changing the shared places
     (straight-line tests, no table walk): the own bit is written from the rank r, and the
