@@ -57,7 +57,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "shaped: the same code shared by the transitions of one shape, their numbers read "
         "from a table; tables: one copy walking the arc tables (code size independent of "
         "the net); auto (default): inline up to 64 transitions, else shaped up to 64 "
-        "shapes, else tables",
+        "shapes (with the table walk for crowded places if that keeps it small), else tables",
     )
     p.add_argument("--driver", action="store_true", help="also write <prefix>_driver.c")
     p.set_defaults(func=run)
