@@ -331,17 +331,17 @@ def test_shaped_parameters_are_laid_out_by_rank() -> None:
     assert "chain_param_start[r]" in generate_c(_chain(4), firing_code="shaped")["chain.c"]
 
 
-def test_auto_does_not_inline_code_that_grows_too_big() -> None:
-    """Few transitions, but each production re-checks many transitions with long tests
-    (as many on each shared place as the straight-line code takes before the table walk)."""
-    from pnl.compiler.c_fire import MAX_INLINE_DEPENDENTS, code_weight
-    from pnl.compiler.cview import MAX_CODE_WEIGHT
+def _crowded(name: str, n_shared: int) -> Net:
+    """As many transitions as the straight-line code takes conditions on a place, each
+    taking and giving back a token of every one of ``n_shared`` shared places and its own
+    weight of its own place (weights are part of a shape: each transition its own)."""
+    from pnl.compiler.c_fire import MAX_INLINE_DEPENDENTS
 
-    b = NetBuilder("heavy")
-    shared = {f"S{k}": 1 for k in range(40)}
-    for k in range(40):
+    b = NetBuilder(name)
+    shared = {f"S{k}": 1 for k in range(n_shared)}
+    for k in range(n_shared):
         b.place(f"S{k}", 1)
-    for i in range(MAX_INLINE_DEPENDENTS):  # weights are part of a shape: each its own
+    for i in range(MAX_INLINE_DEPENDENTS):
         b.place(f"A{i}", i + 1)
         b.transition(
             f"T{i}",
@@ -349,7 +349,16 @@ def test_auto_does_not_inline_code_that_grows_too_big() -> None:
             post={**shared, f"A{i}": i + 1},
             timing=_ONE_TICK,
         )
-    net = b.build()
+    return b.build()
+
+
+def test_auto_does_not_inline_code_that_grows_too_big() -> None:
+    """Few transitions, but each production re-checks many transitions with long tests
+    (as many on each shared place as the straight-line code takes before the table walk)."""
+    from pnl.compiler.c_fire import MAX_INLINE_DEPENDENTS, code_weight
+    from pnl.compiler.cview import MAX_CODE_WEIGHT
+
+    net = _crowded("heavy", 40)
     inline = build_view(net, firing_code="inline")
     assert sum(code_weight(fn.f) for fn in inline.fire_functions) > MAX_CODE_WEIGHT
     assert not any(
@@ -370,19 +379,7 @@ def test_auto_falls_back_to_the_walk_for_crowded_places() -> None:
     from pnl.compiler.c_fire import FEW_INLINE_DEPENDENTS, MAX_INLINE_DEPENDENTS, code_weight
     from pnl.compiler.cview import MAX_CODE_WEIGHT
 
-    b = NetBuilder("crowd")
-    shared = {f"S{k}": 1 for k in range(10)}
-    for k in range(10):
-        b.place(f"S{k}", 1)
-    for i in range(MAX_INLINE_DEPENDENTS):  # weights are part of a shape: each its own
-        b.place(f"A{i}", i + 1)
-        b.transition(
-            f"T{i}",
-            pre={**shared, f"A{i}": i + 1},
-            post={**shared, f"A{i}": i + 1},
-            timing=_ONE_TICK,
-        )
-    net = b.build()
+    net = _crowded("crowd", 10)
     assert FEW_INLINE_DEPENDENTS < MAX_INLINE_DEPENDENTS
     shaped = build_view(net, firing_code="shaped")  # straight-line tests: too heavy
     assert sum(code_weight(fn.f) for fn in shaped.fire_functions) > MAX_CODE_WEIGHT
