@@ -1,7 +1,7 @@
 """The C generator and the compiled-IR target: view, determinism, golden files, CLI.
 
 Golden files live in ``tests/golden/c/<model>/``; regenerate them with
-``PNL_UPDATE_GOLDEN=1 pytest tests/test_cgen.py`` after an intended change.
+``pytest tests/test_cgen.py --update-goldens`` after an intended change.
 """
 
 from __future__ import annotations
@@ -146,22 +146,15 @@ def hooked_net() -> Net:
 
 
 @pytest.mark.parametrize("model", [*GOLDEN_MODELS, "hooked", "hooked_tables"])
-def test_golden_files(model: str) -> None:
+def test_golden_files(model: str, golden) -> None:  # type: ignore[no-untyped-def]
     if model.startswith("hooked"):
         net = hooked_net()
     else:
         net = pnl.load(str(ROOT / "models" / f"{model}.pnl"))
     code = "tables" if model.endswith("_tables") else "auto"
     files = {n: t for n, t in generate_c(net, firing_code=code).items() if n != "pnl_prng.h"}
-    d = GOLDEN / model
-    if os.environ.get("PNL_UPDATE_GOLDEN"):
-        d.mkdir(parents=True, exist_ok=True)
-        for name, text in files.items():
-            (d / name).write_text(text)
     for name, text in files.items():
-        golden = d / name
-        assert golden.exists(), f"missing golden {golden}; run with PNL_UPDATE_GOLDEN=1"
-        assert text == golden.read_text(), f"{name} differs from {golden}"
+        golden(GOLDEN / model / name, text)
 
 
 # ---------------------------------------------------------------- compiled IR
