@@ -29,7 +29,11 @@ clears each run's mask at once (every one of them is disabled) and raises the
 counts; when it comes to hold, it lowers the counts and sets, in each run, the bits
 of the one-condition transitions and of the counts that reached 0, gathered in a
 register: no branch depends on a count, and which counts reach 0 follows the
-marking, as likely either way under policy random.
+marking, as likely either way under policy random.  A run with at least two counted
+transitions in each *chunk* of eight ranks it touches moves the counts of a chunk
+with one 64-bit subtract or add (the counts are bytes, below 0x80), and finds those
+that reached 0, or were 0, with a zero test of the bytes; the group's runs by chunks
+come first (``run_split``), then those walked one count at a time.
 
 >>> from pnl.build import NetBuilder
 >>> b = NetBuilder("c"); _ = b.place("A", 1); _ = b.place("B", capacity=1)
@@ -46,6 +50,11 @@ marking, as likely either way under policy random.
 >>> z = cross_tables([conds[0]] * 4, {0: 0, 1: 1, 2: 33, 3: 34}, 2)  # 4 in 2: dense
 >>> z.ent_start, z.run_start, z.run_word, z.run_mask, z.run_ent, z.run_rank
 ((0, 0, 0), (0, 2, 4), (0, 1, 0, 1), (3, 6, 3, 6), (0, 2, 4, 6, 8), (0, 1, 33, 34, 0, 1, 33, 34))
+>>> z.run_split, z.chunk_at, [hex(x) for x in z.chunk_lanes]  # two counts a chunk: by chunks
+((2, 4), (0, 32, 0, 32), ['0x101', '0x10100', '0x101', '0x10100'])
+>>> y = cross_tables([conds[0]] * 4, {0: 0, 1: 9, 2: 33, 3: 34}, 2)  # ranks 0 and 9: two chunks
+>>> y.run_word, y.run_split, y.run_chunk, y.chunk_at  # word 1 by chunks first, word 0 by ranks
+((1, 0, 1, 0), (1, 3), (0, 1, 1, 2, 2), (32, 32))
 """
 
 from __future__ import annotations
@@ -110,6 +119,10 @@ def conditions(net: Net, token_max: int) -> tuple[tuple[Cond, ...] | None, ...]:
 # average; a group spread thinly over the words (TokenRing-PT-010: 20 transitions in 16
 # words) costs less one transition at a time.
 DENSE_PER_RUN = 2
+# A run moves its counts by chunks of eight (one 64-bit add) when it has at least this many
+# counted transitions a chunk, else one count at a time (bench/bench_c.py: a chunk costs
+# about as much as two counts one at a time).
+LANE_MIN = 2
 
 
 @dataclass(frozen=True, slots=True)
@@ -124,7 +137,13 @@ class CrossTables:
     * *dense* (by bitmap word): its *runs* ``run_start[g] .. run_start[g+1]-1``, run
       ``j`` being word ``run_word[j]`` with ``run_mask[j]`` the bits of all the group's
       transitions there, ``run_direct[j]`` those with this one condition, and the ranks
-      of the counted ones ``run_rank[run_ent[j] .. run_ent[j+1]-1]``;
+      of the counted ones ``run_rank[run_ent[j] .. run_ent[j+1]-1]``, and again as
+      *chunks* ``run_chunk[j] .. run_chunk[j+1]-1`` of eight counts: chunk ``c`` covers
+      ``unmet[chunk_at[c] .. chunk_at[c]+7]`` (``chunk_at`` a multiple of 8) and
+      ``chunk_lanes[c]`` has 1 in the byte of each counted one there (byte ``i`` is bits
+      ``8i .. 8i+7``), so the counts of a chunk move with one 64-bit add or subtract;
+      the group's runs ``run_start[g] .. run_split[g]-1`` are walked by their chunks,
+      the rest by ranks (a run by ranks has no chunks);
       ``grp_ndirect[g]`` counts its one-condition transitions (0 for a sparse group).
 
     ``unmet0[rank]`` is 1 for a transition that is never enabled, else 0 (the counts
@@ -144,6 +163,10 @@ class CrossTables:
     run_direct: tuple[int, ...]
     run_ent: tuple[int, ...]
     run_rank: tuple[int, ...]
+    run_split: tuple[int, ...]
+    run_chunk: tuple[int, ...]
+    chunk_at: tuple[int, ...]
+    chunk_lanes: tuple[int, ...]
     unmet0: tuple[int, ...]
     max_conditions: int  # of one transition: the counts stay below or at this
 
@@ -180,6 +203,10 @@ def cross_tables(
     run_direct: list[int] = []
     run_ent = [0]
     run_rank: list[int] = []
+    run_split: list[int] = []
+    run_chunk = [0]
+    chunk_at: list[int] = []
+    chunk_lanes: list[int] = []
     keys = sorted(groups)
     i = 0
     for seg in range(2 * n_places):
@@ -191,14 +218,23 @@ def cross_tables(
             words = sorted({r >> 5 for r in counted + direct})
             if len(counted) + len(direct) >= DENSE_PER_RUN * len(words):
                 grp_ndirect.append(len(direct))
-                for w in words:
+                mine = {w: sorted(r for r in counted if r >> 5 == w) for w in words}
+                chunks = {w: sorted({r & ~7 for r in mine[w]}) for w in words}
+                lane = [w for w in words if mine[w] and len(mine[w]) >= LANE_MIN * len(chunks[w])]
+                for w in lane + [w for w in words if w not in lane]:
                     run_word.append(w)
                     run_mask.append(sum(1 << (r & 31) for r in counted + direct if r >> 5 == w))
                     run_direct.append(sum(1 << (r & 31) for r in direct if r >> 5 == w))
-                    run_rank.extend(sorted(r for r in counted if r >> 5 == w))
+                    run_rank.extend(mine[w])
                     run_ent.append(len(run_rank))
+                    for at in chunks[w] if w in lane else ():
+                        chunk_at.append(at)
+                        chunk_lanes.append(sum(1 << 8 * (r & 7) for r in mine[w] if r & ~7 == at))
+                    run_chunk.append(len(chunk_at))
+                run_split.append(len(run_word) - len(words) + len(lane))
             else:
                 grp_ndirect.append(0)
+                run_split.append(len(run_word))
                 ent.extend(sorted(counted))
                 ent_direct.append(len(ent))
                 ent.extend(sorted(direct))
@@ -226,6 +262,10 @@ def cross_tables(
         tuple(run_direct) or (0,),
         tuple(run_ent),
         tuple(run_rank) or (0,),
+        tuple(run_split) or (0,),
+        tuple(run_chunk),
+        tuple(chunk_at) or (0,),
+        tuple(chunk_lanes) or (0,),
         tuple(unmet0) or (0,),
         max((len(cs) for cs in conds if cs), default=1),
     )

@@ -52,6 +52,15 @@ def chex(values: Iterable[int], per_line: int = 6) -> str:
     return ctable((f"0x{v:08X}U" for v in values), per_line)
 
 
+def chex64(values: Iterable[int], per_line: int = 3) -> str:
+    """:func:`ctable` of 64-bit constants, in hexadecimal.
+
+    >>> print(chex64([0x101]))
+        UINT64_C(0x0000000000000101)
+    """
+    return ctable((f"UINT64_C(0x{v:016X})" for v in values), per_line)
+
+
 def _environment() -> jinja2.Environment:
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATES)),
@@ -63,6 +72,7 @@ def _environment() -> jinja2.Environment:
     )
     env.filters["ctable"] = ctable
     env.filters["chex"] = chex
+    env.filters["chex64"] = chex64
     return env
 
 

@@ -48,6 +48,10 @@ MAX_CODE_WEIGHT = 4000
 # keeps levels of summary (the non-empty words below) until the top level has at most
 # this many words, updated with every bit (_summary_levels).
 SCAN_MAX_WORDS = 4
+# Dense runs of the table walk move their counts eight at a time (c_conds, "chunks") while
+# no transition has more conditions than this: a count must stay below 0x80 for the
+# zero test of a byte.
+LANE_MAX = 0x7F
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _C_KEYWORDS = frozenset(
     """auto break case char const continue default do double else enum extern float for goto
@@ -224,6 +228,10 @@ class CView:
     thr_type: str  # thresholds of conditions in the table
     quantity_type: str  # a place quantity, m or m + pending (uint32_t or uint64_t)
     unmet_type: str  # the count of a transition's unmet conditions
+    lanes: bool  # dense runs move their counts eight at a time (cross.chunk_*)
+    unmet_len: int  # unmet[]: a count a rank, padded to whole chunks under lanes
+    chunk_ix_type: str  # indices of cross.chunk_*
+    chunk_at_type: str  # offsets into unmet[] (cross.chunk_at)
     max_inflight: int
     bitmap_words: int
     summary_levels: tuple[CLevel, ...]  # empty: select scans the bitmap; else the top is scanned
@@ -692,6 +700,8 @@ def build_view(
         if name in ("pre", "post") and not straight
     )
     cross = cross_tables(conditions(net, token_max), rank, len(net.places))
+    # eight counts in a 64-bit word: each byte must stay below 0x80 (the zero test)
+    lanes = cross.run_chunk[-1] > 0 and cross.max_conditions <= LANE_MAX
     longest = max(len(c.items) for c in csrs.values())
     kinds = {"IMMEDIATE": 0, "FIXED": 1, "EXPONENTIAL": 2, "UNIFORM": 3}
     return CView(
@@ -732,6 +742,10 @@ def build_view(
         thr_type=uint_type(max(cross.grp_k)),
         quantity_type="uint64_t" if token_max >= 2**31 else "uint32_t",
         unmet_type=uint_type(cross.max_conditions),
+        lanes=lanes,
+        unmet_len=32 * words if lanes else max(1, nt),
+        chunk_ix_type=uint_type(max(len(cross.chunk_at), 1)),
+        chunk_at_type=uint_type(max(cross.chunk_at)),
         max_inflight=inflight,
         bitmap_words=words,
         summary_levels=levels,

@@ -228,6 +228,35 @@ def test_random_draws_among_many_enabled_match(code: str, n: int) -> None:
     assert_same(run_py(net, 0, "order", 3000, 300), run_c(exe, 0, "order", 3000, 300))
 
 
+@pytest.mark.parametrize("lanes", [True, False])
+def test_counts_moved_eight_at_a_time_match(lanes: bool, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A shared place needed by 40 transitions of two conditions each (dense runs, up to
+    eight counts a chunk), under policy random: the table walk moves the counts by chunks
+    of eight (cview.lanes), or -- with the limit of conditions set below every transition's,
+    as for a net with a transition of more than 127 -- one at a time; both as the
+    interpreter."""
+    import pnl.compiler.cview as cview
+
+    if not lanes:
+        monkeypatch.setattr(cview, "LANE_MAX", 1)
+    b = NetBuilder("lanes")
+    b.place("S", 3)
+    for i in range(40):
+        b.place(f"A{i}", 1 + i % 2)
+        b.place(f"B{i}")
+        b.transition(f"T{i}", pre={"S": 1, f"A{i}": 1}, post={f"B{i}": 1})
+        b.transition(f"U{i}", pre={f"B{i}": 1}, post={"S": 1, f"A{i}": 1})
+    net = b.build()
+    for code in ("shaped", "tables"):
+        view = build_view(net, firing_code=code)
+        assert view.lanes is lanes and view.cross.n_runs > 0
+        exe = c_program(net, firing_code=code)
+        for seed in range(3):
+            assert_same(
+                run_py(net, seed, "random", 3000, 300), run_c(exe, seed, "random", 3000, 300)
+            )
+
+
 @pytest.mark.parametrize(
     ("code", "copies"), [(code, k) for k in (1, 4) for code in ("inline", "shaped", "tables")]
 )
