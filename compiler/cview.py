@@ -702,6 +702,8 @@ def build_view(
     cross = cross_tables(conditions(net, token_max), rank, len(net.places))
     # eight counts in a 64-bit word: each byte must stay below 0x80 (the zero test)
     lanes = cross.run_chunk[-1] > 0 and cross.max_conditions <= LANE_MAX
+    # a chunk's eight counts lie inside unmet[] (32 a bitmap word): the C reads them at once
+    assert not lanes or max(cross.chunk_at) + 8 <= 32 * words
     longest = max(len(c.items) for c in csrs.values())
     kinds = {"IMMEDIATE": 0, "FIXED": 1, "EXPONENTIAL": 2, "UNIFORM": 3}
     return CView(

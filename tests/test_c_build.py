@@ -155,6 +155,28 @@ def test_sanitizers_clean_over_a_long_random_run(rel: str, code: str) -> None:
     assert lines[-1].endswith('"reason":"max_firings","firings":150000}'), lines[-3:]
 
 
+@pytest.mark.parametrize("code", ["shaped", "tables"])
+def test_sanitizers_clean_with_counts_moved_eight_at_a_time(code: str) -> None:
+    """A place needed by 40 transitions of two conditions (the table walk's runs by chunks
+    of eight counts, read and written 64 bits at a time) over a long random run."""
+    need("gcc")
+    b = NetBuilder("lanes")
+    b.place("S", 3)
+    for i in range(40):
+        b.place(f"A{i}", 1)
+        b.place(f"B{i}")
+        b.transition(f"T{i}", pre={"S": 1, f"A{i}": 1}, post={f"B{i}": 1})
+        b.transition(
+            f"U{i}",
+            pre={f"B{i}": 1},
+            post={"S": 1, f"A{i}": 1},
+            timing=Timing(TimingKind.FIXED, delay=1 + i % 3),
+        )
+    exe = c_program(b.build(), flags=SANITIZE, firing_code=code)
+    lines = run_c(exe, seed=5, policy="random", until=10**9, max_firings=150_000)
+    assert lines[-1].endswith('"reason":"max_firings","firings":150000}'), lines[-3:]
+
+
 def test_sanitizers_clean_on_the_robot_host() -> None:
     """Robot 3 driven by the C robot host for a whole component list, under ASan + UBSan."""
     need("gcc")
