@@ -228,17 +228,19 @@ def test_random_draws_among_many_enabled_match(code: str, n: int) -> None:
     assert_same(run_py(net, 0, "order", 3000, 300), run_c(exe, 0, "order", 3000, 300))
 
 
-@pytest.mark.parametrize("lanes", [True, False])
-def test_counts_moved_eight_at_a_time_match(lanes: bool, monkeypatch: pytest.MonkeyPatch) -> None:
+@pytest.mark.parametrize("lanes", ["memcpy", "bytes", "off"])
+def test_counts_moved_eight_at_a_time_match(lanes: str, monkeypatch: pytest.MonkeyPatch) -> None:
     """A shared place needed by 40 transitions of two conditions each (dense runs, up to
     eight counts a chunk), under policy random: the table walk moves the counts by chunks
-    of eight (cview.lanes), or -- with the limit of conditions set below every transition's,
-    as for a net with a transition of more than 127 -- one at a time; both as the
-    interpreter."""
+    of eight (cview.lanes), read with memcpy (little-endian) or byte by byte (the code for
+    other byte orders, here with the byte order macro undefined), or -- with the limit of
+    conditions set below every transition's, as for a net with a transition of more than
+    127 -- one at a time; all as the interpreter."""
     import pnl.compiler.cview as cview
 
-    if not lanes:
+    if lanes == "off":
         monkeypatch.setattr(cview, "LANE_MAX", 1)
+    flags = ("-O1", "-U__BYTE_ORDER__") if lanes == "bytes" else ("-O0",)
     b = NetBuilder("lanes")
     b.place("S", 3)
     for i in range(40):
@@ -249,8 +251,8 @@ def test_counts_moved_eight_at_a_time_match(lanes: bool, monkeypatch: pytest.Mon
     net = b.build()
     for code in ("shaped", "tables"):
         view = build_view(net, firing_code=code)
-        assert view.lanes is lanes and view.cross.n_runs > 0
-        exe = c_program(net, firing_code=code)
+        assert view.lanes is (lanes != "off") and view.cross.n_runs > 0
+        exe = c_program(net, firing_code=code, flags=flags)
         for seed in range(3):
             assert_same(
                 run_py(net, seed, "random", 3000, 300), run_c(exe, seed, "random", 3000, 300)
