@@ -267,9 +267,22 @@ class CView:
 
     @property
     def draw_bits(self) -> bool:
-        """Select draws straight from the one bitmap word: no guards and one priority, so
-        the candidates are the enabled transitions."""
-        return self.bitmap_words == 1 and not self.any_guard and len(set(self.prio_by_rank)) <= 1
+        """Select draws straight from the one bitmap word: no guards, so the candidates are
+        the enabled transitions of the first one's priority (all of them under one)."""
+        return self.bitmap_words == 1 and not self.any_guard
+
+    @property
+    def draw_classes(self) -> bool:
+        """:attr:`draw_bits` with several priorities: the candidates are masked by
+        :attr:`class_mask` of the first enabled rank."""
+        return self.draw_bits and len(set(self.prio_by_rank)) > 1
+
+    @property
+    def class_mask(self) -> tuple[int, ...]:
+        """By rank: the bits of every rank of the same priority (a run of ranks, as ranks
+        go by priority)."""
+        prio = self.prio_by_rank[: len(self.transitions)]
+        return tuple(sum(1 << q for q, o in enumerate(prio) if o == p) for p in prio) or (0,)
 
     @property
     def draw_ranks(self) -> bool:

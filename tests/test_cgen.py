@@ -556,3 +556,14 @@ def test_compiled_ir_loads_without_the_parser(tmp_path: Path) -> None:
     )
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert res.stdout.strip() == "True []", res.stdout + res.stderr
+
+
+def test_one_word_with_priorities_draws_from_the_first_ones_class() -> None:
+    """No guards and one bitmap word: select draws from the bits (draw_bits) also under
+    several priorities, masked by the class of the first enabled rank."""
+    view = build_view(pnl.load(str(ROOT / "models" / "mutex_inhibitor.pnl")))
+    assert view.draw_bits and view.draw_classes
+    # ranks: ENTER_A (priority 2), ENTER_B (1), then the four of priority 0
+    assert view.class_mask == (0x1, 0x2, 0x3C, 0x3C, 0x3C, 0x3C)
+    code = generate_c(pnl.load(str(ROOT / "models" / "mutex_inhibitor.pnl")))
+    assert "tied[" not in next(v for k, v in code.items() if k.endswith(".c"))

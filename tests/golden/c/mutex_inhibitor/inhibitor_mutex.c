@@ -80,8 +80,9 @@ static const uint8_t inhibitor_mutex_rank[6] = {
 static const uint8_t inhibitor_mutex_by_rank[6] = {
     1, 4, 0, 2, 3, 5
 };
-static const int32_t inhibitor_mutex_prio_by_rank[6] = {
-    2, 1, 0, 0, 0, 0
+/* by rank: the bits of the ranks of its priority (the candidates when it is the first) */
+static const uint32_t inhibitor_mutex_class_mask[6] = {
+    0x00000001U, 0x00000002U, 0x0000003CU, 0x0000003CU, 0x0000003CU, 0x0000003CU
 };
 static const uint32_t inhibitor_mutex_delay[6] = {
     0, 0, 3, 0, 0, 3
@@ -322,35 +323,33 @@ static uint32_t inhibitor_mutex_select(inhibitor_mutex_t *s)
     if (s->policy == (uint8_t)INHIBITOR_MUTEX_POLICY_ORDER) { /* no guards: the first by rank */
         return bits != 0U ? inhibitor_mutex_ctz(bits) : INHIBITOR_MUTEX_NO_TRANSITION;
     }
-    while (bits != 0U) {
-        {
-            {
-                const uint32_t r = inhibitor_mutex_ctz(bits);
-                bits &= bits - 1U;
-                if (n_tied > 0U && inhibitor_mutex_prio_by_rank[r] != top) {
-                    done = true;
-                    break;
-                }
-                if (s->policy == (uint8_t)INHIBITOR_MUTEX_POLICY_ORDER) {
-                    return r;
-                }
-                if (n_tied == 0U) {
-                    top = inhibitor_mutex_prio_by_rank[r];
-                }
-                s->tied[n_tied] = (uint8_t)r;
-                n_tied++;
-
-            }
-        }
-    }
+    /* no guards: the candidates are the enabled transitions of the first one's priority
+     * (ranks go by priority) */
+    (void)n_tied;
+    (void)top;
     (void)done;
-    if (n_tied == 0U) {
-        return INHIBITOR_MUTEX_NO_TRANSITION;
+    if ((bits & (bits - 1U)) == 0U) { /* none or one */
+        return bits != 0U ? inhibitor_mutex_ctz(bits) : INHIBITOR_MUTEX_NO_TRANSITION;
     }
-    if (n_tied == 1U) {
-        return s->tied[0];
+    bits &= inhibitor_mutex_class_mask[inhibitor_mutex_ctz(bits)];
+    if ((bits & (bits - 1U)) == 0U) { /* one of the top priority */
+        return inhibitor_mutex_ctz(bits);
     }
-    return s->tied[pnl_prng_next_u64(s->prng) % n_tied];
+    {
+        uint32_t n = 0U;
+        uint32_t x = bits;
+        uint32_t k;
+        while (x != 0U) {
+            x &= x - 1U;
+            n++;
+        }
+        k = (uint32_t)(pnl_prng_next_u64(s->prng) % n); /* the k-th by rank */
+        while (k > 0U) {
+            bits &= bits - 1U;
+            k--;
+        }
+        return inhibitor_mutex_ctz(bits);
+    }
 }
 
 /* ------------------------------------------------------------------ calendar queue */

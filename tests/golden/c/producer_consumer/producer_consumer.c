@@ -322,7 +322,7 @@ static uint32_t producer_consumer_select(producer_consumer_t *s)
     if (s->policy == (uint8_t)PRODUCER_CONSUMER_POLICY_ORDER) { /* no guards: the first by rank */
         return bits != 0U ? producer_consumer_ctz(bits) : PRODUCER_CONSUMER_NO_TRANSITION;
     }
-    /* one priority, no guards: the enabled transitions are the candidates */
+    /* no guards: the candidates are the enabled transitions */
     (void)n_tied;
     (void)top;
     (void)done;
