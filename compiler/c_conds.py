@@ -221,6 +221,7 @@ def cross_tables(
                 mine = {w: sorted(r for r in counted if r >> 5 == w) for w in words}
                 chunks = {w: sorted({r & ~7 for r in mine[w]}) for w in words}
                 lane = [w for w in words if mine[w] and len(mine[w]) >= LANE_MIN * len(chunks[w])]
+                run_split.append(len(run_word) + len(lane))  # the runs by chunks come first
                 for w in lane + [w for w in words if w not in lane]:
                     run_word.append(w)
                     run_mask.append(sum(1 << (r & 31) for r in counted + direct if r >> 5 == w))
@@ -231,7 +232,6 @@ def cross_tables(
                         chunk_at.append(at)
                         chunk_lanes.append(sum(1 << 8 * (r & 7) for r in mine[w] if r & ~7 == at))
                     run_chunk.append(len(chunk_at))
-                run_split.append(len(run_word) - len(words) + len(lane))
             else:
                 grp_ndirect.append(0)
                 run_split.append(len(run_word))
