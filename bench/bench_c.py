@@ -14,7 +14,9 @@
 4. Nets nobody here wrote: models of the corpus (``$PNL_CORPUS``, else
    ``../shared/corpus``; skipped when absent) with 72 to 1111 transitions, untimed, so
    every firing is in one instant (both sides get the same raised zeno bound), policy
-   random.  Their places are read by many transitions: a firing re-checks dozens.
+   random, then once more under policy order (the first enabled by rank: no random draw,
+   and the C's branches predictable).  Their places are read by many transitions: a
+   firing re-checks dozens.
 
     python bench/bench_c.py                 # all parts (about two minutes)
     python bench/bench_c.py --quick         # smaller sizes, no Fig. 8 in Python
@@ -265,9 +267,11 @@ def instructions(  # type: ignore[no-untyped-def]
         )
         per = (_instructions(exe, 200_000, policy) - _instructions(exe, 100_000, policy)) / 100_000
         counts[code] = per
-        cells.append(f"{build_view(net, firing_code=code).firing_mode} {per:6.1f}")
+        mode = build_view(net, firing_code=code).firing_mode
+        cells.append(f"{'auto: ' + mode if code == 'auto' else mode} {per:6.1f}")
     py = _py_instructions(spec, policy, tmp, zeno)
-    cells.append(f"interpreter {py:7.0f} ({py / counts[auto]:.0f}x the {auto} C)")
+    ref = counts["auto"] if "auto" in counts else counts[auto]
+    cells.append(f"interpreter {py:7.0f} ({py / ref:.0f}x the {auto} C)")
     print(f"{label:<34} | instructions per firing: " + " | ".join(cells))
 
 
@@ -332,6 +336,9 @@ def main() -> int:
             for name, path in corpus_nets():
                 label = f"{name} (corpus, random)"
                 instructions(load_net(path), path, label, tmp, "random", every, ZENO_OFF)
+            for name, path in corpus_nets():  # the same nets without the random draw
+                label = f"{name} (corpus, order)"
+                instructions(load_net(path), path, label, tmp, "order", ("auto",), ZENO_OFF)
             return 0
         sizes = (10, 64, 100, 1000) if args.quick else (10, 64, 100, 1000, 10000)
         c_n = 2_000_000 if args.quick else 20_000_000
@@ -358,6 +365,11 @@ def main() -> int:
             net = load_net(path)
             label = f"{name} ({len(net.transitions)} transitions)"
             rates(net, label, c_n // 10, py_n // 10, tmp, "random", every, zeno=ZENO_OFF)
+        print("-- the same models under policy order (the first enabled by rank, no draw), auto")
+        for name, path in corpus_nets():
+            net = load_net(path)
+            label = f"{name} ({len(net.transitions)} transitions)"
+            rates(net, label, c_n // 10, py_n // 10, tmp, "order", zeno=ZENO_OFF)
     return 0
 
 
