@@ -18,7 +18,7 @@
    and the C's branches predictable).  Their places are read by many transitions: a
    firing re-checks dozens.
 
-    python bench/bench_c.py                 # all parts (about two minutes)
+    python bench/bench_c.py                 # all parts (about six minutes)
     python bench/bench_c.py --quick         # smaller sizes, no Fig. 8 in Python
     python bench/bench_c.py --instructions  # instructions per firing (valgrind), repeatable
 
