@@ -45,7 +45,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -62,6 +62,7 @@ from pnl.compiler.reach import Goal, MaxGoal, ReachGoal, search
 from pnl.compiler.state_equation import INFEASIBLE, max_tokens, may_reach
 from pnl.compiler.statespace import Budget, CompiledNet, Progress, StateSpace, compile_net
 from pnl.compiler.statespace import explore as explore_space
+from pnl.compiler.stubborn_reach import search_reduced
 from pnl.compiler.upper import structural_sum_bound
 from pnl.ir import Net
 from pnl.temporal import (
@@ -119,6 +120,22 @@ class QueryOptions:
 
 
 @dataclass
+class QueryStats:
+    """What a :func:`check_queries` call explored: markings stored over all its
+    explorations, and the reductions it used (``stubborn-reach``, ``stubborn-deadlock``,
+    ``structural-deadlock``, ``state-equation``)."""
+
+    stored: int = 0
+    applied: list[str] = field(default_factory=list)
+
+    def add(self, n: int, *applied: str) -> None:
+        self.stored += n
+        for a in applied:
+            if a not in self.applied:
+                self.applied.append(a)
+
+
+@dataclass
 class QueryResult:
     """The answer to one query.
 
@@ -139,6 +156,7 @@ class QueryResult:
     loop: int | None = None
     witness_steps: list[dict[str, str]] | None = None
     state: int | None = None  # the explored state a finite witness ends in, if known
+    end: tuple[int, ...] | None = None  # the marking it ends in (of the explored net)
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -295,9 +313,12 @@ def check_queries(
     options: QueryOptions = QueryOptions(),
     progress: Progress | None = None,
     prepared: Prepared | None = None,
+    stats: QueryStats | None = None,
 ) -> list[QueryResult]:
-    """Answer ``queries`` on ``net`` (one result each, in order)."""
+    """Answer ``queries`` on ``net`` (one result each, in order); ``stats``, if given, gets
+    what was explored."""
     t0 = time.monotonic()
+    stats = stats if stats is not None else QueryStats()
 
     def left() -> float | None:
         if options.timeout is None:
@@ -308,7 +329,7 @@ def check_queries(
     items = [_classify(prep, q) for q in queries]
     need_graph = any(it.kind in ("ctl", "ltl") for it in items)
     if options.reduction and not need_graph:
-        _deadlock_reduced(prep, items, options, left(), progress)
+        _deadlock_reduced(prep, items, options, left(), progress, stats)
     lp = options.state_equation
     if lp and not need_graph and options.state_equation_after <= 0:
         state_equation_pass(prep, items, options.state_equation_timeout, left)
@@ -316,37 +337,48 @@ def check_queries(
     goals = [it.goal for it in items if it.goal is not None and it.result is None]
 
     ss: StateSpace | None = None
-    if need_graph or goals:
-        budget = Budget(
-            max_states=options.max_states,
-            timeout=left(),
-            keep_edges=need_graph,
-            max_stored_edges=options.max_stored_edges,
-            max_bytes=options.max_bytes,
-        )
-        if need_graph:
-            ss = explore_space(prep.compiled, budget, progress)
-            dead = np.zeros(ss.n_states, dtype=bool)
-            dead[ss.dead] = True
-            cache: Cache = {}
-            for g in goals:
-                g.feed(ss.view, 0, dead, cache)
-            if lp and not ss.complete:
-                state_equation_pass(prep, items, options.state_equation_timeout, left)
-        elif lp:
-            # a small exploration first: what it decides needs no LP; the LP then gets
-            # the rest, and the exploration starts again for what the LP leaves open
-            small = min(options.state_equation_after, options.max_states)
-            ss = search(prep.compiled, goals, replace(budget, max_states=small), progress)
-            if not ss.complete and not all(g.decided for g in goals):
-                _answer_decided(prep, items, ss)
-                state_equation_pass(prep, items, options.state_equation_timeout, left)
-                _answer_decided(prep, items, ss)  # bounds the LP's ceiling decides
-                rest = [it.goal for it in items if it.goal is not None and it.result is None]
-                if rest and small < options.max_states:
-                    ss = search(prep.compiled, rest, replace(budget, timeout=left()), progress)
-        else:
-            ss = search(prep.compiled, goals, budget, progress)
+    budget = Budget(
+        max_states=options.max_states,
+        timeout=left(),
+        keep_edges=need_graph,
+        max_stored_edges=options.max_stored_edges,
+        max_bytes=options.max_bytes,
+    )
+    if need_graph:
+        ss = explore_space(prep.compiled, budget, progress)
+        stats.add(ss.n_states)
+        dead = np.zeros(ss.n_states, dtype=bool)
+        dead[ss.dead] = True
+        cache: Cache = {}
+        for g in goals:
+            g.feed(ss.view, 0, dead, cache)
+        if lp and not ss.complete:
+            state_equation_pass(prep, items, options.state_equation_timeout, left)
+    elif goals:
+        if options.reduction and any(isinstance(g, ReachGoal) for g in goals):
+            # the reachability goals on the stubborn-set reduced space, answered on it;
+            # the upper bounds (the reduction does not keep maxima) on the full one
+            mine = [it for it in items if isinstance(it.goal, ReachGoal) and it.result is None]
+            rs, lp_ran = _goal_search(
+                prep,
+                items,
+                [it.goal for it in mine if it.goal],
+                budget,
+                options,
+                left,
+                progress,
+                lp,
+                stats,
+                reduced=True,
+            )
+            for it in mine:
+                if it.result is None:
+                    it.result = _answer_goal(prep, it, rs, reduced=True)
+            lp = lp and not lp_ran
+            goals = [it.goal for it in items if it.goal is not None and it.result is None]
+            budget = replace(budget, timeout=left())
+        if goals:
+            ss, _ = _goal_search(prep, items, goals, budget, options, left, progress, lp, stats)
     checker = _checker(prep, ss, options) if need_graph and ss is not None else None
     out: list[QueryResult] = []
     for it in items:
@@ -359,14 +391,68 @@ def check_queries(
                 assert ss is not None
                 it.result = _answer_goal(prep, it, ss)
         out.append(it.result)
+        if "STATE_EQUATION" in it.result.techniques:
+            stats.add(0, "state-equation")
     return out
 
 
-def _answer_decided(prep: Prepared, items: Sequence[_Item], ss: StateSpace) -> None:
+def needs_graph(prep: Prepared, queries: Sequence[Query]) -> bool:
+    """Whether some of ``queries`` needs the complete reachability graph (CTL beyond
+    ``E F``/``A G`` of a state formula, LTL); the others are answered on the fly."""
+    return any(_classify(prep, q).kind in ("ctl", "ltl") for q in queries)
+
+
+def _goal_search(
+    prep: Prepared,
+    items: Sequence[_Item],
+    goals: Sequence[Goal],
+    budget: Budget,
+    options: QueryOptions,
+    left: Callable[[], float | None],
+    progress: Progress | None,
+    lp: bool,
+    stats: QueryStats,
+    reduced: bool = False,
+) -> tuple[StateSpace, bool]:
+    """Explore for ``goals`` (on the stubborn-set reduced space if ``reduced``; then they are
+    all reachability goals).  With ``lp``, a small exploration first: what it decides needs
+    no LP; the LP then gets the rest, and the exploration starts again for what the LP
+    leaves open.  Also says whether the LP ran."""
+
+    def run(gs: Sequence[Goal], b: Budget) -> StateSpace:
+        if reduced:
+            ss = search_reduced(prep.compiled, gs, b, progress)
+        else:
+            ss = search(prep.compiled, gs, b, progress)
+        stats.add(ss.n_states, *(("stubborn-reach",) if reduced else ()))
+        return ss
+
+    if not lp:
+        return run(goals, budget), False
+    small = min(options.state_equation_after, options.max_states)
+    ss = run(goals, replace(budget, max_states=small))
+    if ss.complete or all(g.decided for g in goals):
+        return ss, False
+    _answer_decided(prep, items, ss, reduced)
+    state_equation_pass(prep, items, options.state_equation_timeout, left)
+    _answer_decided(prep, items, ss, reduced)  # bounds the LP's ceiling decides
+    rest = [
+        g
+        for g in goals
+        if not g.decided and any(it.goal is g and it.result is None for it in items)
+    ]
+    if rest and small < options.max_states:
+        ss = run(rest, replace(budget, timeout=left()))
+    return ss, True
+
+
+def _answer_decided(
+    prep: Prepared, items: Sequence[_Item], ss: StateSpace, reduced: bool = False
+) -> None:
     """Answer the items whose goals ``ss`` (or the LP) decided, before ``ss`` is replaced."""
     for it in items:
         if it.result is None and it.goal is not None and it.goal.decided:
-            it.result = _answer_goal(prep, it, ss)
+            it.result = _answer_goal(prep, it, ss, reduced)
 
 
 def _is_deadlock(f: Formula) -> bool:
@@ -379,6 +465,7 @@ def _deadlock_reduced(
     options: QueryOptions,
     timeout: float | None,
     progress: Progress | None,
+    stats: QueryStats,
 ) -> None:
     """Answer the ``E F deadlock`` / ``A G not deadlock`` items on the stubborn-set reduced
     space (it holds every reachable dead marking, :mod:`pnl.compiler.stubborn`) of the
@@ -406,6 +493,7 @@ def _deadlock_reduced(
         structural=options.reduction,
         plain=prep.exact and not a.uncapped,
     )
+    stats.add(found.stored, *found.applied)
     tech = ("EXPLICIT", "ON_THE_FLY", "STUBBORN_SETS") + (
         ("STRUCTURAL_REDUCTION",) if "structural-deadlock" in found.applied else ()
     )
@@ -641,7 +729,7 @@ def _verdict(
     return QueryResult(q.id, it.text, q.logic, UNKNOWN, None, names, reason, techniques, loop, info)
 
 
-def _answer_goal(prep: Prepared, it: _Item, ss: StateSpace) -> QueryResult:
+def _answer_goal(prep: Prepared, it: _Item, ss: StateSpace, reduced: bool = False) -> QueryResult:
     q = it.query
     a = prep.abstraction
     if it.kind == "bound":
@@ -660,16 +748,17 @@ def _answer_goal(prep: Prepared, it: _Item, ss: StateSpace) -> QueryResult:
         return QueryResult(q.id, it.text, q.logic, HOLDS, g.best, None, None, tech)
     assert isinstance(it.goal, ReachGoal)
     g2 = it.goal
-    tech = ("EXPLICIT", "ON_THE_FLY")
+    tech2: tuple[str, ...] = ("EXPLICIT", "ON_THE_FLY") + (("STUBBORN_SETS",) if reduced else ())
     if g2.first is not None:
         steps = ss.path(g2.first)
         status = HOLDS if it.positive else VIOLATED
         what = "" if it.positive else " (a marking violating it is reachable)"
-        res = _verdict(prep, it, status, steps, tech, None, what)
+        res = _verdict(prep, it, status, steps, tech2, None, what)
         res.state = g2.first
+        res.end = ss.marking(g2.first)
         return res
     if ss.complete:
-        return _verdict(prep, it, VIOLATED if it.positive else HOLDS, None, tech)
+        return _verdict(prep, it, VIOLATED if it.positive else HOLDS, None, tech2)
     return _unknown(it, ss.reason or "exploration incomplete")
 
 

@@ -26,7 +26,7 @@ witness.  On a complete state space the same goals are fed the whole space at on
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 from typing import Any
 
@@ -117,18 +117,16 @@ class MaxGoal(Goal):
             self.decided = True
 
 
-def search(
-    net: CompiledNet,
+def feeder(
     goals: Sequence[Goal],
-    budget: Budget | None = None,
-    progress: Progress | None = None,
-) -> StateSpace:
-    """Explore breadth first until every goal is decided (or the space is complete, or the
-    budget runs out).  Goals decided before the search are not fed."""
+) -> tuple[Callable[[npt.NDArray[np.int64], int], BoolArray], Callable[[], bool]]:
+    """A :attr:`Budget.stop <pnl.compiler.statespace.Budget.stop>` that feeds ``goals`` the
+    stored markings and stops once every goal is decided, and the ``flush`` that feeds them
+    what is still buffered (returns whether all are decided).
 
-    # batches are small (a frontier chunk's new markings) and formulas large: feed the goals
-    # buffered markings, at least 4096 and a quarter of the states so far at a time (the
-    # first hit is still found in BFS order; the exploration just stops a little later)
+    Batches are small (a frontier chunk's new markings) and formulas large: the goals are
+    fed buffered markings, at least 4096 and a quarter of the states so far at a time (the
+    first hit is still found in BFS order; the exploration just stops a little later)."""
     buf: list[npt.NDArray[np.int64]] = []
     start = [0, 0]  # state index of the buffer's first row, rows buffered
 
@@ -149,6 +147,18 @@ def search(
         done = start[1] >= max(4096, first // 4) and flush()
         return np.full(rows.shape[0], done, dtype=bool)
 
+    return stop, flush
+
+
+def search(
+    net: CompiledNet,
+    goals: Sequence[Goal],
+    budget: Budget | None = None,
+    progress: Progress | None = None,
+) -> StateSpace:
+    """Explore breadth first until every goal is decided (or the space is complete, or the
+    budget runs out).  Goals decided before the search are not fed."""
+    stop, flush = feeder(goals)
     budget = budget if budget is not None else Budget(keep_edges=False)
     ss = explore(net, replace(budget, stop=stop), progress)
     flush()

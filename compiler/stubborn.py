@@ -223,6 +223,33 @@ class Stubborn:
         out: BoolArray = ~np.any(self.enabled(rows), axis=1)
         return out
 
+    def closure(self, st: list[int], seed: int, en: int, bound: int = 1 << 62) -> tuple[int, int]:
+        """The smallest set containing the transitions of bitset ``seed`` and closed under
+        the two rules, in a marking whose status vector is ``st`` (``en``: its enabled
+        transitions as a bitset).  Returns ``(set, enabled transitions in it)``; gives up
+        (returning an enabled count of at least ``bound``) once it has ``bound`` enabled
+        transitions."""
+        conflict, fixers, conds_of = self.conflict, self.fixers, self.conds_of
+        s, todo = seed, []
+        n_en = (seed & en).bit_count()
+        b = seed
+        while b:
+            low = b & -b
+            b ^= low
+            todo.append(low.bit_length() - 1)
+        while todo and n_en < bound:
+            t = todo.pop()
+            k = st[t]
+            add = (conflict[t] if k == 0 else fixers[conds_of[t][k - 1]]) & ~s
+            if add:
+                s |= add
+                n_en += (add & en).bit_count()
+                while add:
+                    low = add & -add
+                    add ^= low
+                    todo.append(low.bit_length() - 1)
+        return s, n_en
+
     def fired(self, status: npt.NDArray[np.unsignedinteger]) -> BoolArray:
         """The enabled transitions of a smallest stubborn set for one status vector."""
         st = status.tolist()
@@ -266,12 +293,26 @@ class Stubborn:
                 work = self.work
             elif work == 0:
                 break
+        return self.mask(best)
+
+    def mask(self, bits: int) -> BoolArray:
+        """A bitset of transitions as a boolean vector."""
         out = np.zeros(self.n_t, dtype=bool)
-        raw = best.to_bytes((self.n_t + 7) // 8, "little")
+        raw = bits.to_bytes((self.n_t + 7) // 8, "little")
         out[:] = np.unpackbits(np.frombuffer(raw, dtype=np.uint8), bitorder="little")[
             : self.n_t
         ].astype(bool)
         return out
+
+    def signature(self, frontier: IntArray) -> npt.NDArray[np.uint8] | None:
+        """Extra columns of the cache key beside the status vector (none here: a stubborn
+        set for deadlocks depends on the status only); subclasses whose sets depend on
+        more of the marking return them."""
+        return None
+
+    def choose(self, status: npt.NDArray[np.unsignedinteger], extra: bytes) -> BoolArray:
+        """The transitions to fire for one status vector and signature (``fired``)."""
+        return self.fired(status)
 
     def reduce(self, frontier: IntArray, enabled: BoolArray) -> BoolArray:
         """The transitions to fire in each marking of ``frontier`` (a sub-matrix of
@@ -284,17 +325,21 @@ class Stubborn:
         st = self.status(frontier)
         if st.shape[0] == 0 or self.n_t == 0:
             return enabled
-        width = st.shape[1] * st.itemsize
-        keys = np.ascontiguousarray(st).view(np.dtype((np.void, width))).ravel()
+        sig = self.signature(frontier)
+        raw = np.ascontiguousarray(st).view(np.uint8).reshape(st.shape[0], -1)
+        if sig is not None:
+            raw = np.ascontiguousarray(np.hstack([raw, sig]))
+        keys = raw.view(np.dtype((np.void, raw.shape[1]))).ravel()
         uniq, first, inv = np.unique(keys, return_index=True, return_inverse=True)
         table = np.empty((uniq.size, self.n_t), dtype=bool)
         cache = self.cache
+        n_st = st.shape[1] * st.itemsize
         for k in range(uniq.size):
             key = uniq[k].tobytes()
             got = cache.get(key)
             if got is None:
                 self.misses += 1
-                got = self.fired(st[first[k]])
+                got = self.choose(st[first[k]], key[n_st:])
                 if len(cache) >= self.cache_max:
                     cache.clear()
                 cache[key] = got

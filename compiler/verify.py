@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -39,11 +39,16 @@ from pnl.compiler.predicates import holds_on, places_of
 from pnl.compiler.query import (
     Prepared,
     QueryOptions,
+    QueryStats,
     answer_on_space,
+    check_queries,
+    lp_place_bounds,
+    needs_graph,
     starts_of,
     step_info,
     step_names,
 )
+from pnl.compiler.state_equation import FEASIBLE, max_tokens
 from pnl.compiler.statespace import (
     Budget,
     CompiledNet,
@@ -97,6 +102,11 @@ class Options:
     # only deadlock freedom: no liveness, no properties; the exit code is the deadlock
     # verdict's; with reduction the full state space is not built
     deadlock_only: bool = False
+    # deadlock freedom and the properties, each on its reduced space (no liveness;
+    # boundedness only where P-semiflows, the state equation or a quick coverability
+    # decide it, and it counts for the exit code only then); needs `reduction`, and
+    # properties the query engine answers on the fly (else the full space is explored)
+    safety_only: bool = False
 
 
 @dataclass
@@ -122,6 +132,8 @@ class Report:
     applied: tuple[str, ...] = ()
     full: bool = True  # `space` is the full exploration (else it is `reduced`)
     deadlock_only: bool = False
+    safety_only: bool = False  # boundedness counts only when decided
+    stored_elsewhere: int = 0  # markings stored by the property explorations off `space`
 
     @property
     def states(self) -> int | None:
@@ -136,13 +148,15 @@ class Report:
         (only deadlock freedom with ``deadlock_only``)."""
         if self.deadlock_only:
             return [self.deadlock_free]
+        if self.safety_only and self.bounded.status == UNKNOWN:
+            return [self.deadlock_free, *(v for _, _, v in self.properties)]
         return [self.bounded, self.deadlock_free, *(v for _, _, v in self.properties)]
 
     def reduction_json(self) -> dict[str, Any]:
         rs = self.reduced
         return {
             "applied": list(self.applied),
-            "stored": None if rs is None else rs.n_states,
+            "stored": None if rs is None else rs.n_states + self.stored_elsewhere,
             "complete": None if rs is None else rs.complete,
             "seconds": None if rs is None else round(rs.seconds, 3),
         }
@@ -202,7 +216,7 @@ class Report:
 
 _steps = step_names
 _step_info = step_info
-_NOT_BUILT = "the full state space was not built (--deadlock-only, on the reduced space)"
+_NOT_BUILT = "the full state space was not built (the verdicts were answered on reduced spaces)"
 
 
 def _counterexample(a: Abstraction, ts: Sequence[int], what: str, **extra: Any) -> Verdict:
@@ -248,8 +262,16 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
         a.net, a.uncapped, move, sure, [structural.get(p) for p in range(len(a.net.places))]
     )
     places_to_bound = [p for p in range(len(a.net.places)) if p not in a.host_places]
+    # the state equation bounds some places no P-semiflow covers (never one whose bound
+    # rests on an inhibitor arc: it ignores them)
+    lp_bound = (
+        _lp_bounds(a, inv, [p for p in places_to_bound if p not in structural], inv_t)
+        if options.reduction
+        else {}
+    )
+    known = {**lp_bound, **structural}
     cov: Coverability | None = None
-    need_cov = any(p not in structural for p in places_to_bound)
+    need_cov = any(p not in known for p in places_to_bound)
     if need_cov:  # a quick look for a pump first: it caps the exploration of unbounded nets
         cov = coverability(
             a.net,
@@ -269,7 +291,16 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
         return ok
 
     only = options.deadlock_only
-    full = not (only and options.reduction)  # the full state space is explored
+    prep = Prepared(a, inv, cn, AtomContext(cn, starts_of(a)))
+    asked = [p for p in a.model.properties if p.kind is not PropertyKind.DEADLOCK_FREE]
+    queries = [property_query(p) for p in asked] if not only else []
+    # --safety-only without graph queries: every verdict on a reduction of its own, the
+    # stubborn sets for deadlocks, the state equation and reachability-preserving stubborn
+    # sets for the properties, the P-semiflows, the state equation and a quick coverability
+    # look for boundedness
+    safety = options.safety_only
+    plan = safety and options.reduction and not only and not needs_graph(prep, queries)
+    full = not ((only or plan) and options.reduction)  # the full state space is explored
     budget = Budget(
         max_states=max_states,
         timeout=left(),
@@ -287,6 +318,7 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
     reduced: StateSpace | None = None
     deadlock: Verdict | None = None
     applied: tuple[str, ...] = ()
+    qstats = QueryStats()
     if full:
         ss = explore(cn, budget, progress)
         deadlock, decided = _deadlock_verdict(a, net, ss, final_rows)
@@ -313,8 +345,9 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
     remaining = left()
     if (
         not only
+        and not plan
         and need_cov
-        and not ss.complete
+        and not (ss.complete and full)
         and cov is not None
         and not cov.complete
         and (remaining is None or remaining > 0.2)
@@ -336,8 +369,8 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
     for p in range(n_model):
         if p in a.untracked:  # kept at its initial marking: its bound is the host's
             continue
-        if p in structural:
-            upper[model_names[p]] = structural[p]
+        if p in known:
+            upper[model_names[p]] = known[p]
         if cov is not None and cov.complete and p in cov.bounds:
             upper[model_names[p]] = cov.bounds[p]
     host_note = ""
@@ -391,6 +424,12 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
                     bounds[model_names[p]] = b
     elif all(p in structural for p in places_to_bound):
         bounded = Verdict(HOLDS, None, "every place is covered by a positive P-invariant")
+    elif all(p in known for p in places_to_bound):
+        bounded = Verdict(
+            HOLDS, None, "every place is bounded by a positive P-invariant or the state equation"
+        )
+    elif plan:
+        bounded = Verdict(UNKNOWN, None, _NO_BOUNDS)
     else:
         why = (ss.reason if full else _NOT_BUILT) or "exploration incomplete"
         if cov is not None and cov.reason:
@@ -405,7 +444,7 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
     live: Verdict
     quasi: Verdict
     rev: Verdict
-    if not options.liveness or only:
+    if not options.liveness or only or plan:
         live = quasi = rev = Verdict(UNKNOWN, None, "liveness not requested")
     elif not ss.complete:
         live = quasi = rev = Verdict(UNKNOWN, None, ss.reason or "exploration incomplete")
@@ -475,11 +514,18 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
     # ---------------------------------------------------------------- properties
     # every declared property but deadlock freedom (which reads finals and host waits, see
     # above) is a query of the one engine, answered on this state space
-    prep = Prepared(a, inv, cn, AtomContext(cn, starts_of(a)))
-    asked = [p for p in a.model.properties if p.kind is not PropertyKind.DEADLOCK_FREE]
-    queries = [property_query(p) for p in asked] if not only else []
     qopts = QueryOptions(state_equation=options.reduction, timeout=left())
-    got = answer_on_space(prep, ss, queries, qopts)
+    if plan:
+        qopts = replace(
+            qopts,
+            max_states=max_states,
+            max_bytes=options.max_bytes,
+            invariant_timeout=options.invariant_timeout,
+        )
+        got = check_queries(net, queries, qopts, progress, prep, qstats)
+        applied = (*applied, *(x for x in qstats.applied if x not in applied))
+    else:
+        got = answer_on_space(prep, ss, queries, qopts)
     answers = dict(zip((p.name for p in asked), got, strict=False))
     props: list[tuple[str, str, Verdict]] = []
     for prop in a.model.properties:
@@ -495,8 +541,8 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
             extra["witness_steps"] = r.witness_steps
         if r.loop is not None:
             extra["loop"] = r.loop
-        if r.state is not None:
-            extra["marking"] = net.marking_text(ss.marking(r.state))
+        if r.end is not None:
+            extra["marking"] = net.marking_text(r.end)
         reason = r.reason
         if reason is None and r.status == VIOLATED and prop.kind is PropertyKind.REACHABLE:
             reason = "no reachable marking satisfies it (exhaustive)"
@@ -524,10 +570,36 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
         applied=applied,
         full=full,
         deadlock_only=only,
+        safety_only=plan,
+        stored_elsewhere=qstats.stored,
     )
 
 
 _SKIPPED = "not checked (--deadlock-only)"
+_NO_BOUNDS = (
+    "not proved by the P-semiflows, the state equation or a quick coverability look, and "
+    "not checked further (--safety-only: the full state space was not built)"
+)
+
+
+def _lp_bounds(
+    a: Abstraction, inv: Invariants, places: Sequence[int], seconds: float
+) -> dict[int, int]:
+    """The state equation's bound of each of ``places`` it bounds, within ``seconds`` in
+    all (an integer program each; a time limit leaves the rest unbounded)."""
+    out: dict[int, int] = {}
+    if not places:
+        return out
+    end = time.monotonic() + seconds
+    ub = lp_place_bounds(a, inv)
+    for p in places:
+        left = end - time.monotonic()
+        if left <= 0:
+            break
+        r = max_tokens(a.net, [p], bounds=ub, time_limit=min(left, 1.0))
+        if r.status == FEASIBLE and r.value is not None:
+            out[p] = r.value
+    return out
 
 
 def _reduced(

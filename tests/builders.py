@@ -7,13 +7,14 @@ rule; these are the generators and the reference search the tests share.
 
 from __future__ import annotations
 
+import random
 from collections import deque
 
 from hypothesis import strategies as st
 
 from pnl.build import NetBuilder
 from pnl.firing import capacities, fire, is_enabled
-from pnl.ir import Net
+from pnl.ir import HostCall, HostRole, Net, Timing, TimingKind
 
 Marking = tuple[int, ...]
 
@@ -71,3 +72,29 @@ def reference_space(net: Net, limit: int = 10**6) -> tuple[set[Marking], int, in
                 if len(seen) > limit:
                     return None
     return seen, edges, dead
+
+
+def random_model(seed: int) -> Net:
+    """Timed, prioritised, guarded, host-connected little models (their abstraction has
+    busy places, room places and host moves)."""
+    rnd = random.Random(seed)
+    b = NetBuilder(f"m{seed}")
+    n_p = rnd.randint(2, 4)
+    names = [f"P{i}" for i in range(n_p)]
+    for name in names:
+        cap = rnd.choice([None, None, 1, 2])
+        host = rnd.choice([HostRole.NONE] * 4 + [HostRole.INPUT, HostRole.OUTPUT])
+        b.place(name, rnd.randint(0, cap if cap is not None else 2), cap, host)
+    for k in range(rnd.randint(2, 4)):
+        pre = {p: rnd.randint(1, 2) for p in rnd.sample(names, rnd.randint(1, 2))}
+        post = {p: rnd.randint(1, 2) for p in rnd.sample(names, rnd.randint(0, 2))}
+        free = [p for p in names if p not in pre]
+        inhibit = {
+            p: rnd.randint(1, 2) for p in rnd.sample(free, min(len(free), rnd.randint(0, 1)))
+        }
+        timing = rnd.choice([Timing(TimingKind.IMMEDIATE), Timing(TimingKind.FIXED, delay=1)])
+        guard = HostCall("ok") if rnd.random() < 0.2 else None
+        b.transition(
+            f"T{k}", pre, post, inhibit, None, timing, priority=rnd.randint(0, 1), guard=guard
+        )
+    return b.build()

@@ -143,7 +143,9 @@ def test_proofs_and_ceilings_hold_on_every_explored_marking() -> None:
 
 
 def test_an_unbounded_net_gets_the_proof_without_exploring() -> None:
-    """A token pump: exploration never ends, the state equation proves A + B parity."""
+    """A token pump: exploration never ends, the state equation proves B's parity.  (The
+    reachability-preserving stubborn sets prove it too, by exploring three markings: once B
+    passes 3 nothing lowers it; that is checked last.)"""
     b = NetBuilder("pump")
     b.place("A", 1)
     b.place("B")
@@ -151,11 +153,14 @@ def test_an_unbounded_net_gets_the_proof_without_exploring() -> None:
     net = b.build()
     odd = Atom(Compare(((1, 1),), "==", 3))  # B is always even
     qs = [Query("odd", Exists(Finally(odd)), "ctl"), Query("even", All(Globally(odd)), "ctl")]
-    on = check_queries(net, qs, QueryOptions(max_states=1_000))
+    lp_only = QueryOptions(max_states=1_000, reduction=False)
+    on = check_queries(net, qs, lp_only)
     assert [r.status for r in on] == ["violated", "violated"]  # AG fails at once: B == 0
     assert on[0].techniques == ("STATE_EQUATION",) and on[1].witness == []
-    off = check_queries(net, qs[:1], QueryOptions(max_states=1_000, state_equation=False))
-    assert off[0].status == "unknown"
+    off = replace(lp_only, state_equation=False)
+    assert check_queries(net, qs[:1], off)[0].status == "unknown"
+    (pruned,) = check_queries(net, qs[:1], replace(off, reduction=True))
+    assert pruned.status == "violated" and "STUBBORN_SETS" in pruned.techniques
 
 
 def test_upper_bound_stops_at_the_lp_bound() -> None:
@@ -246,4 +251,5 @@ def test_cli_switch(tmp_path: Path, flag: list[str], capsys: pytest.CaptureFixtu
     args = ["verify", str(m), "--query", "EF a == 2", "--format", "mcc", "--max-states", "50"]
     assert main([*args, *flag]) == (3 if flag else 1)
     out = capsys.readouterr().out
-    assert ("FALSE TECHNIQUES STATE_EQUATION" in out) == (not flag), out
+    # with the reductions, the stubborn sets (no transition raises a) or the LP prove it
+    assert ("FALSE TECHNIQUES" in out) == (not flag), out

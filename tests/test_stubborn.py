@@ -13,11 +13,11 @@ from __future__ import annotations
 
 import csv
 import json
-import random
 from pathlib import Path
 
 import numpy as np
 import pytest
+from builders import random_model
 from conftest import CORPUS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -31,7 +31,7 @@ from pnl.compiler.statespace import Budget, StateSpace, compile_net, explore
 from pnl.compiler.stubborn import Stubborn, explore_reduced
 from pnl.compiler.verify import Options, replay, verify
 from pnl.formula import parse_query
-from pnl.ir import HostCall, HostRole, Net, Timing, TimingKind
+from pnl.ir import Net
 
 ROOT = Path(__file__).resolve().parent.parent
 Marking = tuple[int, ...]
@@ -175,38 +175,14 @@ def test_independent_transitions_are_fired_in_one_order() -> None:
 # ---------------------------------------------------------------- the verdict through verify
 
 
-def random_model(seed: int) -> Net:
-    """Timed, prioritised, guarded, host-connected little models (their abstraction has
-    busy places, room places and host moves)."""
-    rnd = random.Random(seed)
-    b = NetBuilder(f"m{seed}")
-    n_p = rnd.randint(2, 4)
-    names = [f"P{i}" for i in range(n_p)]
-    for name in names:
-        cap = rnd.choice([None, None, 1, 2])
-        host = rnd.choice([HostRole.NONE] * 4 + [HostRole.INPUT, HostRole.OUTPUT])
-        b.place(name, rnd.randint(0, cap if cap is not None else 2), cap, host)
-    for k in range(rnd.randint(2, 4)):
-        pre = {p: rnd.randint(1, 2) for p in rnd.sample(names, rnd.randint(1, 2))}
-        post = {p: rnd.randint(1, 2) for p in rnd.sample(names, rnd.randint(0, 2))}
-        free = [p for p in names if p not in pre]
-        inhibit = {
-            p: rnd.randint(1, 2) for p in rnd.sample(free, min(len(free), rnd.randint(0, 1)))
-        }
-        timing = rnd.choice([Timing(TimingKind.IMMEDIATE), Timing(TimingKind.FIXED, delay=1)])
-        guard = HostCall("ok") if rnd.random() < 0.2 else None
-        b.transition(
-            f"T{k}", pre, post, inhibit, None, timing, priority=rnd.randint(0, 1), guard=guard
-        )
-    return b.build()
-
-
 @pytest.mark.parametrize("untimed", [False, True])
 def test_verify_gives_the_same_deadlock_verdict_on_the_reduced_space(untimed: bool) -> None:
     compared = 0
     for seed in range(50):
         net = random_model(seed)
-        full = verify(net, Options(max_states=5_000, liveness=False, untimed=untimed))
+        full = verify(
+            net, Options(max_states=5_000, liveness=False, untimed=untimed, reduction=False)
+        )
         if not full.space.complete:
             continue
         red = verify(net, Options(max_states=5_000, deadlock_only=True, untimed=untimed))

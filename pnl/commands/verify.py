@@ -98,6 +98,13 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--no-reduction); the exit code is its verdict's",
     )
     p.add_argument(
+        "--safety-only",
+        action="store_true",
+        help="check deadlock freedom and the model's properties, each on its reduced state "
+        "space (no liveness; boundedness only where P-semiflows, the state equation or a "
+        "quick coverability look decide it)",
+    )
+    p.add_argument(
         "--replay",
         metavar="WITNESS",
         help="replay a witness instead of verifying: comma-separated steps, a witness file "
@@ -154,9 +161,16 @@ def run(args: argparse.Namespace) -> int:
                 sys.stderr.flush()
 
     if args.query or args.queries or args.format == "mcc":
-        if args.deadlock_only:
-            raise _usage("--deadlock-only is for the report, not with queries or --format mcc")
+        if args.deadlock_only or args.safety_only:
+            raise _usage(
+                "--deadlock-only and --safety-only are for the report, not with queries or "
+                "--format mcc"
+            )
         return _run_queries(args, net, progress)
+    if args.deadlock_only and args.safety_only:
+        raise _usage("--deadlock-only and --safety-only exclude each other")
+    if args.safety_only and args.no_reduction:
+        raise _usage("--safety-only needs the reductions (drop --no-reduction)")
     opts = Options(
         max_states=args.max_states,
         timeout=args.timeout,
@@ -166,6 +180,7 @@ def run(args: argparse.Namespace) -> int:
         max_bytes=args.max_memory * 1_000_000,
         reduction=not args.no_reduction,
         deadlock_only=args.deadlock_only,
+        safety_only=args.safety_only,
     )
     try:
         report = verify(net, opts, progress)
@@ -305,7 +320,8 @@ def render(r: Report) -> str:
     if a.inexact_reasons:
         lines.append("  semantics: untimed abstraction: " + "; ".join(a.inexact_reasons))
     if not r.full:
-        lines.append("  state space            not built (--deadlock-only)")
+        why = "--deadlock-only" if r.deadlock_only else "answered on reduced spaces"
+        lines.append(f"  state space            not built ({why})")
     elif r.space.complete:
         lines.append(
             f"  state space            {r.space.n_states:,} markings, "
@@ -324,6 +340,12 @@ def render(r: Report) -> str:
             f"  reduced state space    {rs.n_states:,} markings (stubborn sets; {done}; "
             f"{used}; {rs.seconds:.2f} s)"
         )
+        if r.stored_elsewhere:
+            lines.append(
+                f"  property spaces        {r.stored_elsewhere:,} markings stored (reductions: "
+                + ", ".join(x for x in r.applied if x != "stubborn-deadlock")
+                + ")"
+            )
     lines += _line("bounded", r.bounded)
     pump = r.bounded.extra.get("pump")
     if pump:
