@@ -10,7 +10,7 @@
    inlines up to 64 transitions, then shares one function a shape), to show where each
    one pays.
 3. The Fig. 8 sweep (3 lists x (Robot 1, Robot 2, Robot 3 with SD 0..7)): the C host
-   ``runtime/c/robot_host.c`` against ``pnl.runtime.robot.run_robot``.
+   ``runtime/robot/robot_host.c`` against ``pnl.runtime.robot.run_robot``.
 4. Nets nobody here wrote: models of the corpus (``tests/corpus/``, or ``$PNL_CORPUS``)
    with 72 to 1111 transitions, untimed, so
    every firing is in one instant (both sides get the same raised zeno bound), policy
@@ -287,7 +287,7 @@ def bench_fig8(tmp: Path, python_too: bool) -> None:
     nets = {i: pnl.load(str(dual / f"robot{i}.pnl")) for i in (1, 2, 3)}
     for i, net in nets.items():
         files.update(generate_c(net, prefix=f"robot{i}"))
-    host = (ROOT / "runtime" / "c" / "robot_host.c").read_text()
+    host = (ROOT / "runtime" / "robot" / "robot_host.c").read_text()
     exe = compile_c(files, host, tmp / "robot", [])
     out = subprocess.run(
         [str(exe), "sweep", "7", *map(str, csvs)], capture_output=True, text=True, check=True

@@ -24,8 +24,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import pnl  # noqa: E402
-from pnl.experiment import load_experiment, run_experiment  # noqa: E402
 from pnl.runtime.robot.components import read_csv  # noqa: E402
+from pnl.runtime.robot.facade import load_experiment, run_experiment  # noqa: E402
 from pnl.runtime.robot.host import RobotHost  # noqa: E402
 from pnl.runtime.robot.run import run_robot  # noqa: E402
 
@@ -34,13 +34,13 @@ FIG8 = ROOT / "models" / "dual_arm" / "fig8.toml"
 
 def sweep_wall() -> tuple[float, float, int]:
     t0, c0 = time.perf_counter(), time.process_time()
-    result = run_experiment(load_experiment(FIG8))
+    result = run_experiment(load_experiment(FIG8, pnl.load))
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     return wall, cpu, sum(r["firings"] for r in result.rows)
 
 
 def per_robot(counts: list[int]) -> None:
-    exp = load_experiment(FIG8)
+    exp = load_experiment(FIG8, pnl.load)
     nets = {r.name: pnl.load(str(r.model)) for r in exp.robots}
     calls: dict[str, int] = defaultdict(int)
     original = RobotHost.guard

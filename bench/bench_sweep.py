@@ -27,7 +27,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from pnl.experiment import load_experiment, parse_seeds, run_experiment, to_csv  # noqa: E402
+import pnl  # noqa: E402
+from pnl.runtime.robot.facade import load_experiment, parse_seeds, run_experiment, to_csv  # noqa: E402
 
 FIG8 = ROOT / "models" / "dual_arm" / "fig8.toml"
 
@@ -37,7 +38,7 @@ def load() -> str:
 
 
 def timed(label: str, **kw: object) -> tuple[float, float, str, int]:
-    exp = load_experiment(FIG8)
+    exp = load_experiment(FIG8, pnl.load)
     t0, c0 = time.perf_counter(), time.process_time()
     result = run_experiment(exp, **kw)  # type: ignore[arg-type]
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0

@@ -594,8 +594,8 @@ def test_experiment_html(browser: Any, tmp_path: Path, capsys: pytest.CaptureFix
     """``pnlc experiment --html``: a page for the run the [html] table selects, which is
     the run the sweep measured: its net events and arm positions are those of the same run
     made directly (same list, same seed)."""
-    from pnl.experiment import load_experiment
     from pnl.runtime import MemoryTrace
+    from pnl.runtime.robot.facade import load_experiment
     from pnl.runtime.robot.run import run_robot
     from pnl.runtime.robot.sweep import plan
 
@@ -608,7 +608,7 @@ def test_experiment_html(browser: Any, tmp_path: Path, capsys: pytest.CaptureFix
     assert pages == ["ca-sd2-n8-seed2.html", "index.html"]
     index = (out / "html" / "index.html").read_text()
     assert 'href="ca-sd2-n8-seed2.html"' in index and "ca SD 2, 8 components, seed 2" in index
-    exp = load_experiment(toml)
+    exp = load_experiment(toml, pnl.load)
     (run,) = [
         r
         for r in plan(exp, (1, 2))[0]

@@ -191,7 +191,7 @@ def test_sanitizers_clean_on_the_robot_host() -> None:
     files: dict[str, str] = {}
     for i in (1, 2, 3):
         files.update(generate_c(pnl.load(str(dual / f"robot{i}.pnl")), prefix=f"robot{i}"))
-    host = (ROOT / "runtime" / "c" / "robot_host.c").read_text()
+    host = (ROOT / "runtime" / "robot" / "robot_host.c").read_text()
     exe = build(files, host, flags=SANITIZE)
     res = subprocess.run(
         [str(exe), "run", "3", str(dual / "components_100.csv"), "3", "1"],
@@ -271,7 +271,7 @@ def test_robot_host_is_cppcheck_and_clang_clean(tmp_path: Path) -> None:
     for i in (1, 2, 3):
         files.update(generate_c(pnl.load(str(dual / f"robot{i}.pnl")), prefix=f"robot{i}"))
     d = _write(files, tmp_path)
-    host = ROOT / "runtime" / "c" / "robot_host.c"
+    host = ROOT / "runtime" / "robot" / "robot_host.c"
     res = subprocess.run(
         [
             "cppcheck",

@@ -1,5 +1,5 @@
 """The dual-arm controllers in C: Robot 1, 2 and 3 generated from ``models/dual_arm/`` and
-driven by the C host ``runtime/c/robot_host.c`` give exactly the Python run's step counts
+driven by the C host ``runtime/robot/robot_host.c`` give exactly the Python run's step counts
 (and firing counts) for every component list, robot and safety distance of Fig. 8, and
 for component lists of other seeds."""
 
@@ -17,7 +17,7 @@ from pnl.compiler.cgen import generate_c
 from pnl.ir import Net
 
 DUAL = ROOT / "models" / "dual_arm"
-HOST = ROOT / "runtime" / "c" / "robot_host.c"
+HOST = ROOT / "runtime" / "robot" / "robot_host.c"
 
 
 def _nets() -> dict[int, Net]:

@@ -7,8 +7,9 @@ from pathlib import Path
 
 import pytest
 
+import pnl
 from pnl.cli import main
-from pnl.experiment import ExperimentError, load_experiment, run_experiment, write_outputs
+from pnl.runtime.robot.facade import ExperimentError, load_experiment, run_experiment, write_outputs
 
 ROOT = Path(__file__).resolve().parent.parent
 MODELS = ROOT / "models" / "dual_arm"
@@ -47,7 +48,7 @@ def _write(tmp_path: Path, text: str) -> Path:
 
 
 def test_fig8_file_declares_the_papers_sweep() -> None:
-    exp = load_experiment(MODELS / "fig8.toml")
+    exp = load_experiment(MODELS / "fig8.toml", pnl.load)
     assert exp.name == "fig8" and exp.counts == (100, 200, 300)
     assert [r.name for r in exp.robots] == ["one-arm", "in-turns", "collision-avoidance"]
     assert exp.robots[2].safety_distances == tuple(range(8))
@@ -55,7 +56,7 @@ def test_fig8_file_declares_the_papers_sweep() -> None:
 
 
 def test_small_sweep_rows_json_and_chart(tmp_path: Path) -> None:
-    exp = load_experiment(_write(tmp_path, SMALL))
+    exp = load_experiment(_write(tmp_path, SMALL), pnl.load)
     result = run_experiment(exp, seed=3, out_dir=tmp_path / "out")
     assert len(result.rows) == 2 * 4
     keys = {
@@ -87,7 +88,7 @@ def test_small_sweep_rows_json_and_chart(tmp_path: Path) -> None:
 
 
 def test_seed_changes_the_lists_and_is_deterministic(tmp_path: Path) -> None:
-    exp = load_experiment(_write(tmp_path, SMALL))
+    exp = load_experiment(_write(tmp_path, SMALL), pnl.load)
     a = run_experiment(exp, seed=3).rows
     b = run_experiment(exp, seed=3).rows
     c = run_experiment(exp, seed=4).rows
@@ -117,7 +118,7 @@ BAD = [
 @pytest.mark.parametrize(("text", "message"), BAD)
 def test_bad_experiment_files(tmp_path: Path, text: str, message: str) -> None:
     with pytest.raises(ExperimentError, match=message):
-        load_experiment(_write(tmp_path, text))
+        load_experiment(_write(tmp_path, text), pnl.load)
 
 
 def test_cli_experiment(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -6,9 +6,9 @@
 * the consumers take a ``Net`` from the core and never import each other:
   ``pnl.compiler`` imports the core, never ``pnl.runtime``; ``pnl.runtime`` imports the
   core's IR and semantics, never ``pnl.compiler`` and never the parser;
-* the application layer — the command line (``pnl.cli``, ``pnl.commands``) and the
-  experiment facade ``pnl.experiment`` (robot experiments loaded with the front end) — may
-  import anything.
+* the application layer — the command line (``pnl.cli``, ``pnl.commands``) — may import
+  anything.  The robot application lives in the runtime (``pnl.runtime.robot``), which is
+  handed the front end (``pnl.load``) and the page maker by the commands that join them.
 
 Every ``import`` statement counts, at any depth (a lazy import inside a function is a
 dependency too); the one exception is the notebook display hook ``Net._repr_svg_``, which
@@ -29,7 +29,7 @@ FOLDERS = {
     "pnl.runtime": ROOT / "runtime",
     "pnl.stdlib": ROOT / "stdlib",
 }
-APPLICATION = ("pnl.cli", "pnl.commands", "pnl.experiment")
+APPLICATION = ("pnl.cli", "pnl.commands")
 PARSER = ("pnl.parser", "pnl.frontend", "pnl.grammar", "lark")
 # (importing module, imported module): the documented exceptions
 ALLOWED = {("pnl.ir", "pnl.compiler.dot")}

@@ -11,9 +11,9 @@ import pytest
 
 import pnl
 from pnl.cli import main
-from pnl.experiment import load_experiment, run_experiment
 from pnl.ir import Net
 from pnl.runtime.robot.components import generate, list_seed, read_csv
+from pnl.runtime.robot.facade import load_experiment, run_experiment
 from pnl.runtime.robot.geometry import GEOMETRY as G
 from pnl.runtime.robot.run import run_robot
 from pnl.runtime.robot.strategy import leg, prepare
@@ -35,7 +35,7 @@ def nets() -> dict[str, Net]:
 @pytest.mark.slow
 def test_fig8_sweep_completes_without_collision() -> None:
     """The real sweep of fig8.toml (stored lists of 100, 200, 300; SD 0..7)."""
-    result = run_experiment(load_experiment(MODELS / "fig8.toml"))
+    result = run_experiment(load_experiment(MODELS / "fig8.toml", pnl.load))
     assert len(result.rows) == 3 * 10
     for row in result.rows:
         assert row["completed"], row

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from pnl.experiment import load_experiment, run_experiment, to_csv
+import pnl
+from pnl.runtime.robot.facade import load_experiment, run_experiment, to_csv
 
 ROOT = Path(__file__).resolve().parent.parent
 MODELS = ROOT / "models" / "dual_arm"
@@ -56,12 +57,12 @@ def _write(tmp_path: Path, text: str, models: Path = MODELS, name: str = "exp.to
 def reference(tmp_path_factory: pytest.TempPathFactory) -> str:
     """The tiny sweep's table, in process, without a store."""
     f = _write(tmp_path_factory.mktemp("ref"), TINY)
-    return to_csv(run_experiment(load_experiment(f)))
+    return to_csv(run_experiment(load_experiment(f, pnl.load)))
 
 
 def test_in_process_and_local_cluster_give_the_same_table(tmp_path: Path, reference: str) -> None:
     pytest.importorskip("dask.distributed")
-    exp = load_experiment(_write(tmp_path, TINY))
+    exp = load_experiment(_write(tmp_path, TINY), pnl.load)
     result = run_experiment(exp, workers=2)
     assert result.workers == "LocalCluster of 2" and result.ran == 12
     assert to_csv(result) == reference
@@ -127,7 +128,7 @@ def test_separate_scheduler_and_workers_give_the_same_table(
     tmp_path: Path, reference: str, cluster: tuple[str, list[subprocess.Popen[bytes]]]
 ) -> None:
     addr, procs = cluster
-    exp = load_experiment(_write(tmp_path, TINY))
+    exp = load_experiment(_write(tmp_path, TINY), pnl.load)
     result = run_experiment(exp, scheduler=addr)
     assert result.workers == f"scheduler {addr}" and result.failures == []
     assert to_csv(result) == reference
@@ -150,7 +151,7 @@ def test_separate_scheduler_and_workers_give_the_same_table(
 def test_an_interrupted_sweep_resumes_with_the_missing_runs_only(
     tmp_path: Path, reference: str
 ) -> None:
-    exp = load_experiment(_write(tmp_path, TINY))
+    exp = load_experiment(_write(tmp_path, TINY), pnl.load)
     out = tmp_path / "out"
 
     def interrupt_after_5(done: int, failed: int, total: int) -> None:
@@ -175,21 +176,21 @@ def test_a_changed_file_or_model_invalidates_only_its_runs(tmp_path: Path) -> No
     out = tmp_path / "out"
     text = TINY.replace('seeds = "1-3"', 'seeds = "1-2"')
     f = _write(tmp_path, text, models)
-    assert run_experiment(load_experiment(f), out_dir=out).ran == 8
+    assert run_experiment(load_experiment(f, pnl.load), out_dir=out).ran == 8
     # one more safety distance and a robot renamed: only the new SD runs
     f = _write(
         tmp_path, text.replace("[0, 3]", "[0, 3, 5]").replace('"in-turns"', '"robot 2"'), models
     )
-    assert run_experiment(load_experiment(f), out_dir=out).ran == 2
+    assert run_experiment(load_experiment(f, pnl.load), out_dir=out).ran == 2
     # a comment in a model changes nothing; a delay changes that model's runs only
     robot2 = models / "robot2.pnl"
     robot2.write_text("// a comment\n" + robot2.read_text())
-    assert run_experiment(load_experiment(f), out_dir=out).ran == 0
+    assert run_experiment(load_experiment(f, pnl.load), out_dir=out).ran == 0
     arm = models / "arm.pnl"
     src = arm.read_text()
     start = src.index("subnet InTurnsArm")
     arm.write_text(src[:start] + src[start:].replace("delay 1", "delay 2", 1))
-    assert run_experiment(load_experiment(f), out_dir=out).ran == 2  # robot 2 only
+    assert run_experiment(load_experiment(f, pnl.load), out_dir=out).ran == 2  # robot 2 only
     # another version of the simulator or the host: everything again
     from pnl.runtime.robot import sweep
 
@@ -197,7 +198,7 @@ def test_a_changed_file_or_model_invalidates_only_its_runs(tmp_path: Path) -> No
     old = sweep._CODE[0]
     sweep._CODE[0] = "another version"
     try:
-        assert run_experiment(load_experiment(f), out_dir=out).ran == 10
+        assert run_experiment(load_experiment(f, pnl.load), out_dir=out).ran == 10
     finally:
         sweep._CODE[0] = old
 
@@ -217,7 +218,7 @@ pcb_width = [20]
 "in-turns" = 0.75
 """
     )
-    exp = load_experiment(_write(tmp_path, text))
+    exp = load_experiment(_write(tmp_path, text), pnl.load)
     assert exp.axes == ("pick_time", "retreat", "pcb_width")
     assert len(exp.points) == 5 and dict(exp.paper) == {"in-turns": 0.75}
     result = run_experiment(exp, out_dir=tmp_path / "out")
@@ -242,7 +243,7 @@ pcb_width = [20]
     # a narrower board: shorter legs for the one-arm robot
     assert steps("one-arm", **{**base, "pcb_width": 20}) < steps("one-arm", **base)
     assert all(r["completed"] and r["collisions"] == 0 for r in rows)
-    from pnl.experiment import format_table, write_outputs
+    from pnl.runtime.robot.facade import format_table, write_outputs
 
     assert "paper in-turns 0.75: ours " in format_table(result)
 

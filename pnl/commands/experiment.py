@@ -8,7 +8,7 @@ the same command again runs only the missing ones.  Without ``--workers`` the ru
 in this process; ``--workers N`` starts a Dask ``LocalCluster`` of N processes
 (``--workers`` alone: one per core), ``--scheduler`` uses an existing Dask cluster.
 ``--html`` writes a page per run that plays it (``DIR/html/``, see
-:mod:`pnl.commands.experiment_pages`).
+:mod:`pnl.runtime.robot.pages`).
 
 Exit 0 when every run completed without collision, 1 when some run did not complete
 or collided, 2 for a bad experiment file or options, or runs that failed, 130 when
@@ -21,8 +21,9 @@ import argparse
 import sys
 from pathlib import Path
 
+import pnl
 from pnl.exitcodes import Exit
-from pnl.experiment import (
+from pnl.runtime.robot.facade import (
     ExperimentError,
     format_table,
     load_experiment,
@@ -65,7 +66,7 @@ def _error(text: str) -> int:
 
 def run(args: argparse.Namespace) -> int:
     from pnl.runtime.robot.progress import sweep_progress
-    from pnl.runtime.robot.sweep import default_workers
+    from pnl.runtime.robot.sweep import RunStore, default_workers
 
     if args.seed is not None and args.seed < 0:
         return _error("--seed must be >= 0")
@@ -85,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
         return _error(f"{out} exists and is not a directory")
     update, stop = sweep_progress(not args.no_progress)
     try:
-        exp = load_experiment(args.file)
+        exp = load_experiment(args.file, pnl.load)
         result = run_experiment(
             exp, args.seed, out, update, seeds=seeds, workers=workers, scheduler=args.scheduler
         )
@@ -94,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
         return _error(str(err))
     except KeyboardInterrupt:
         stop()
-        stored = len(list((out / "runs").glob("*.json"))) if (out / "runs").is_dir() else 0
+        stored = len(RunStore(out))
         sys.stderr.write(
             f"pnlc experiment: interrupted; {stored} finished runs are kept in {out / 'runs'}, "
             "the same command resumes\n"
@@ -108,10 +109,11 @@ def run(args: argparse.Namespace) -> int:
     for path in write_outputs(result, out):
         print(f"wrote {path}")
     if args.html:
-        from pnl.commands.experiment_pages import PageError, write_pages
+        from pnl.commands.robot_page import sweep_page
+        from pnl.runtime.robot.pages import PageError, write_pages
 
         try:
-            pages = write_pages(result, out)
+            pages = write_pages(result, out, sweep_page)
         except PageError as err:
             return _error(f"--html: {err}")
         except OSError as err:
@@ -119,5 +121,4 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote {len(pages) - 1} pages and {pages[-1]}")
     if result.failures:
         return Exit.ERROR
-    bad = [r for r in result.rows if not r["completed"] or r["collisions"]]
-    return Exit.VIOLATED if bad else Exit.OK
+    return Exit.OK if result.succeeded else Exit.VIOLATED

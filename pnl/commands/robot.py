@@ -12,7 +12,6 @@ completed without collision, 1 otherwise, 2 for bad input.
 from __future__ import annotations
 
 import argparse
-import io
 import json
 import sys
 from typing import Any
@@ -21,7 +20,6 @@ import pnl
 from pnl.exitcodes import Exit
 from pnl.fileio import write_text_atomic
 from pnl.ir import Net
-from pnl.runtime.trace import TraceSink
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -55,86 +53,78 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.set_defaults(func=run)
 
 
+def _fail(msg: str) -> int:
+    sys.stderr.write(f"pnlc robot: error: {msg}\n")
+    return Exit.ERROR
+
+
+def _bad_option(args: argparse.Namespace) -> str | None:
+    if args.sd is not None and args.sd < 0:
+        return "--sd must be >= 0"
+    if args.pcbs < 1:
+        return "--pcbs must be >= 1"
+    if args.limit is not None and args.limit < 0:
+        return "--limit must be >= 0"
+    return None
+
+
+def _bad_sd(args: argparse.Namespace, net: Net) -> str | None:
+    from pnl.runtime.robot.run import has_collision_manager
+
+    if has_collision_manager(net) and args.sd is None:
+        return f"{args.model} has a collision manager: give its safety distance with --sd"
+    if not has_collision_manager(net) and args.sd is not None:
+        return f"{args.model} has no collision manager: --sd does not apply"
+    return None
+
+
 def run(args: argparse.Namespace) -> int:
     from pnl.runtime.errors import HostError
     from pnl.runtime.robot.components import ComponentFileError, read_csv
-    from pnl.runtime.robot.run import run_robot
+    from pnl.runtime.robot.run import run_recorded
     from pnl.runtime.robot.strategy import prepare
 
-    def fail(msg: str) -> int:
-        sys.stderr.write(f"pnlc robot: error: {msg}\n")
-        return Exit.ERROR
-
-    if args.sd is not None and args.sd < 0:
-        return fail("--sd must be >= 0")
-    if args.pcbs < 1:
-        return fail("--pcbs must be >= 1")
-    if args.limit is not None and args.limit < 0:
-        return fail("--limit must be >= 0")
+    problem = _bad_option(args)
+    if problem is not None:
+        return _fail(problem)
     net = pnl.load(args.model)  # a PnlError is rendered by the CLI (exit 2)
-    uses_cm = any(t.guard is not None and t.guard.name == "no_collision" for t in net.transitions)
-    if uses_cm and args.sd is None:
-        return fail(f"{args.model} has a collision manager: give its safety distance with --sd")
-    if not uses_cm and args.sd is not None:
-        return fail(f"{args.model} has no collision manager: --sd does not apply")
+    problem = _bad_sd(args, net)
+    if problem is not None:
+        return _fail(problem)
     try:
         comps = read_csv(args.components)
         files = prepare(comps, args.order, args.assign)
     except (ComponentFileError, ValueError) as err:
-        return fail(str(err))
-    from pnl.runtime import JsonlTrace, MemoryTrace
-
-    net_trace: JsonlTrace | None = None
-    memory = MemoryTrace() if args.html else None
-    positions = io.StringIO() if args.html else None
+        return _fail(str(err))
     try:
-        net_trace = JsonlTrace(args.net_trace) if args.net_trace else None
-        sink: TraceSink | None = net_trace or memory
-        if net_trace is not None and memory is not None:
-            sink = _Both(net_trace, memory)
-        res = run_robot(
+        run = run_recorded(
             net,
             files,
             args.sd,
             args.pcbs,
-            positions if positions is not None else args.trace,
-            args.limit,
+            trace=args.trace,
+            net_trace=args.net_trace,
+            record=bool(args.html),
+            limit=args.limit,
             cap_x_margin=not args.naive,
-            net_trace=sink,
         )
-        if positions is not None and args.trace:
-            write_text_atomic(args.trace, positions.getvalue())
     except OSError as err:
-        if net_trace is not None:
-            net_trace.abort()
-        return fail(f"cannot write the trace: {err}")
+        return _fail(f"cannot write the trace: {err}")
     except HostError as err:
-        if net_trace is not None:
-            net_trace.abort()
-        return fail(f"{net.name}: {err}")
-    if net_trace is not None:
-        net_trace.close()
-    if memory is not None and positions is not None:
-        code = _html(args, net, files, memory.records, positions.getvalue())
+        return _fail(f"{net.name}: {err}")
+    if run.records is not None and run.positions is not None:
+        code = _html(args, net, files, run.records, run.positions)
         if code:
             return code
-    doc = {
-        "model": args.model,
-        "components": len(comps),
-        "pcbs": args.pcbs,
-        "safety_distance": args.sd,
-        "steps": res.steps,
-        "completed": res.completed,
-        "collisions": res.collisions,
-        "out_of_range": res.out_of_range,
-        "swept_collisions": res.swept,
-        "placed": res.placed,
-        "end_time": res.end_time,
-        "stop": res.reason,
-        "firings": res.firings,
-        **res.extra,
-    }
+    res = run.result
     if args.json:
+        doc = {
+            "model": args.model,
+            "components": len(comps),
+            "pcbs": args.pcbs,
+            "safety_distance": args.sd,
+            **res.measures(),
+        }
         print(json.dumps(doc))
     else:
         state = "completed" if res.completed else f"NOT completed (stopped: {res.reason})"
@@ -143,25 +133,7 @@ def run(args: argparse.Namespace) -> int:
             f"{res.collisions} collisions (checked {res.check.states} states), "
             f"{res.firings} firings"
         )
-    return (
-        Exit.OK
-        if res.completed and res.collisions == 0 and res.out_of_range == 0
-        else Exit.VIOLATED
-    )
-
-
-class _Both:
-    """A trace sink writing to two sinks."""
-
-    def __init__(self, a: TraceSink, b: TraceSink) -> None:
-        self.a, self.b = a, b
-
-    def write(self, record: dict[str, Any]) -> None:
-        self.a.write(record)
-        self.b.write(record)
-
-    def close(self) -> None:
-        pass
+    return Exit.OK if res.succeeded else Exit.VIOLATED
 
 
 def _html(

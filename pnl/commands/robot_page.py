@@ -2,20 +2,24 @@
 
 Shared by ``pnlc robot --html`` (a run the command has just made) and ``pnlc experiment
 --html`` (runs of a sweep, made again from their inputs: every run is seeded, so the run
-drawn is the run measured).  This module belongs to the command layer, the one place that
-may join :mod:`pnl.runtime` (the run) and :mod:`pnl.compiler` (the page).
+drawn is the run measured; :mod:`pnl.runtime.robot.pages` picks the runs, checks them
+against the stored ones and writes the index).  This module belongs to the command layer,
+the one place that may join :mod:`pnl.runtime` (the run and the workspace,
+:mod:`pnl.runtime.robot.view`) and :mod:`pnl.compiler` (the page).
 """
 
 from __future__ import annotations
 
-import io
 import json
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pnl.ir import Net
 from pnl.runtime.robot.components import Component
 from pnl.runtime.robot.geometry import GEOMETRY, Geometry
+
+if TYPE_CHECKING:
+    from pnl.runtime.robot.sweep import Run
 
 # the timeline's snapshot interval: jumps replay at most this many events
 EVERY = 64
@@ -56,22 +60,12 @@ def run_page(
 ) -> tuple[str, dict[str, Any]]:
     """Run ``net`` on ``files`` once more and return its page and its measures (``steps``,
     ``completed``, ``collisions``, ``placed``), for checking against a stored run."""
-    from pnl.runtime import MemoryTrace
-    from pnl.runtime.robot.run import run_robot
+    from pnl.runtime.robot.run import run_recorded
 
-    memory = MemoryTrace()
-    positions = io.StringIO()
-    res = run_robot(
-        net,
-        files,
-        sd,
-        pcbs,
-        positions,
-        geometry=geometry,
-        net_trace=memory,
-        retreat=retreat,
-    )
-    html = page_of_records(net, files, memory.records, positions.getvalue(), sd, title, geometry)
+    run = run_recorded(net, files, sd, pcbs, record=True, geometry=geometry, retreat=retreat)
+    assert run.records is not None and run.positions is not None
+    html = page_of_records(net, files, run.records, run.positions, sd, title, geometry)
+    res = run.result
     measures = {
         "steps": res.steps,
         "completed": res.completed,
@@ -79,3 +73,17 @@ def run_page(
         "placed": res.placed,
     }
     return html, measures
+
+
+def sweep_page(run: Run, title: str) -> tuple[str, dict[str, Any]]:
+    """:func:`run_page` of one run of a sweep, from its inputs (the page maker that
+    :func:`pnl.runtime.robot.pages.write_pages` is given by ``pnlc experiment --html``)."""
+    return run_page(
+        run.net,
+        run.files,
+        run.safety_distance,
+        title,
+        pcbs=run.pcbs,
+        geometry=run.geometry,
+        retreat=run.retreat,
+    )

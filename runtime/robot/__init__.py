@@ -13,8 +13,15 @@
 * :mod:`~pnl.runtime.robot.stats`     mean, SD and 95 % interval per grid point
 * :mod:`~pnl.runtime.robot.report`    table, CSV, JSON and chart;
   :mod:`~pnl.runtime.robot.progress` the progress bar
+* :mod:`~pnl.runtime.robot.facade`    experiments from Python: load (with the caller's
+  front end), run, write the outputs
+* :mod:`~pnl.runtime.robot.view`      the workspace a run's page draws, step by step
+* :mod:`~pnl.runtime.robot.pages`     the pages of a sweep's runs (drawn by the caller's
+  page maker) and their index
+* ``robot_host.c``                    the same robot in C, host of the generated controllers
 
-This package consumes a :class:`~pnl.ir.Net`; it never imports the front end.
+This package consumes a :class:`~pnl.ir.Net`; it never imports the front end or the
+compiler (``docs/architecture.md``, the robot application).
 """
 
 from __future__ import annotations

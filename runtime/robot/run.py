@@ -14,18 +14,20 @@ limit, and reads the measures off the host and its streaming checker.
 
 from __future__ import annotations
 
+import io
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
+from pnl.fileio import write_text_atomic
 from pnl.ir import Net
 from pnl.runtime.robot.checker import CheckReport
 from pnl.runtime.robot.components import Component
 from pnl.runtime.robot.geometry import GEOMETRY, Geometry
 from pnl.runtime.robot.host import DataFile, RobotError, RobotHost
 from pnl.runtime.simulator import Simulator
-from pnl.runtime.trace import TraceSink
+from pnl.runtime.trace import JsonlTrace, MemoryTrace, TraceSink
 
 DONE_PLACE = "ALL_DONE"
 
@@ -51,6 +53,32 @@ class RobotResult:
     firings: int
     check: CheckReport = field(repr=False)
     extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def succeeded(self) -> bool:
+        """Completed, without a collision and without leaving the workspace."""
+        return self.completed and self.collisions == 0 and self.out_of_range == 0
+
+    def measures(self) -> dict[str, Any]:
+        """The measures as ``pnlc robot --json`` prints them (after the run's inputs)."""
+        return {
+            "steps": self.steps,
+            "completed": self.completed,
+            "collisions": self.collisions,
+            "out_of_range": self.out_of_range,
+            "swept_collisions": self.swept,
+            "placed": self.placed,
+            "end_time": self.end_time,
+            "stop": self.reason,
+            "firings": self.firings,
+            **self.extra,
+        }
+
+
+def has_collision_manager(net: Net) -> bool:
+    """Whether ``net`` asks the host's ``no_collision`` guard, so that a run needs a
+    safety distance (Robots 3 and 4); the others take none."""
+    return any(t.guard is not None and t.guard.name == "no_collision" for t in net.transitions)
 
 
 def per_arm_eof(arms: Sequence[int] = (1, 2)) -> dict[int, str]:
@@ -124,3 +152,80 @@ def run_robot(
         check=check,
         extra=host.summary(),
     )
+
+
+@dataclass
+class Recorded:
+    """A run of :func:`run_recorded`: its result and, when recorded, the net's trace
+    (``records``, header first) and the arms' positions (``positions``, JSON Lines)."""
+
+    result: RobotResult
+    records: list[dict[str, Any]] | None = None
+    positions: str | None = None
+
+
+class _Tee:
+    """A trace sink writing to two sinks."""
+
+    def __init__(self, a: TraceSink, b: TraceSink) -> None:
+        self.a, self.b = a, b
+
+    def write(self, record: dict[str, Any]) -> None:
+        self.a.write(record)
+        self.b.write(record)
+
+    def close(self) -> None:
+        pass
+
+
+def run_recorded(
+    net: Net,
+    components: Sequence[Component] | Mapping[int, Sequence[Component]],
+    sd: int | None = None,
+    pcbs: int = 1,
+    *,
+    trace: str | None = None,
+    net_trace: str | None = None,
+    record: bool = False,
+    limit: int | None = None,
+    cap_x_margin: bool = True,
+    geometry: Geometry = GEOMETRY,
+    retreat: int = 0,
+) -> Recorded:
+    """:func:`run_robot` with its traces: the arms' positions to the file ``trace``, the
+    net's own trace to the file ``net_trace`` (committed only when the run ends, removed
+    when it raises), and with ``record`` both kept in memory as well (for the page of the
+    run; ``trace`` is then written once the run has ended).  Raises ``OSError`` for a
+    trace that cannot be written and :class:`~pnl.runtime.errors.HostError` for a run
+    the host stops."""
+    memory = MemoryTrace() if record else None
+    positions = io.StringIO() if record else None
+    sink: JsonlTrace | None = None
+    try:
+        sink = JsonlTrace(net_trace) if net_trace else None
+        both: TraceSink | None = sink or memory
+        if sink is not None and memory is not None:
+            both = _Tee(sink, memory)
+        res = run_robot(
+            net,
+            components,
+            sd,
+            pcbs,
+            positions if positions is not None else trace,
+            limit,
+            cap_x_margin=cap_x_margin,
+            geometry=geometry,
+            net_trace=both,
+            retreat=retreat,
+        )
+        if positions is not None and trace:
+            write_text_atomic(trace, positions.getvalue())
+    except BaseException:
+        if sink is not None:
+            sink.abort()
+        raise
+    if sink is not None:
+        sink.close()
+    if memory is None or positions is None:
+        return Recorded(res)
+    return Recorded(res, memory.records, positions.getvalue())

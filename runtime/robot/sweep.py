@@ -105,12 +105,26 @@ class SweepResult:
     def seed(self) -> int | None:
         return self.seeds[0] if len(self.seeds) == 1 else None
 
+    @property
+    def succeeded(self) -> bool:
+        """Every row's run completed without collision (failed runs have no row)."""
+        return all(r["completed"] and not r["collisions"] for r in self.rows)
+
 
 # ------------------------------------------------------------------ keys
 
 
 # the modules of pnl.runtime that do not determine a run's result
-_NOT_RESULTS = {"experiment.py", "progress.py", "report.py", "stats.py", "sweep.py"}
+_NOT_RESULTS = {
+    "experiment.py",
+    "facade.py",
+    "pages.py",
+    "progress.py",
+    "report.py",
+    "stats.py",
+    "sweep.py",
+    "view.py",
+}
 _CODE: list[str] = []
 
 
@@ -328,6 +342,12 @@ class RunStore:
         if self.dir is not None:
             doc = {"key": key, "measures": measures}
             write_text_atomic(self.dir / f"{key}.json", json.dumps(doc) + "\n")
+
+    def __len__(self) -> int:
+        """The stored files (what an interrupted sweep keeps)."""
+        if self.dir is None or not self.dir.is_dir():
+            return 0
+        return len(list(self.dir.glob("*.json")))
 
 
 # ------------------------------------------------------------------ engines

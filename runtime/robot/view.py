@@ -21,7 +21,7 @@ from bisect import bisect_right
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from pnl.ir import Net
+from pnl.ir import HostCall, Net
 from pnl.runtime.robot.components import Component
 from pnl.runtime.robot.geometry import GEOMETRY, STEP_PX, Geometry
 
@@ -39,6 +39,48 @@ def _files(
     return every, {1: (0, len(every)), 2: (0, len(every))}
 
 
+class _Components:
+    """The component states as the host's actions change them (the module docstring)."""
+
+    def __init__(self, files: dict[int, tuple[int, int]], count: int) -> None:
+        self.files = files
+        self.shared = files[1] == files[2]
+        self.pointer = {1: files[1][0], 2: files[2][0]}
+        self.state = [PENDING] * count
+        self.job: dict[int, int | None] = {1: None, 2: None}
+        self.placed = 0
+
+    def changes(self, call: HostCall) -> list[tuple[int, int]]:
+        """The (component, new state) pairs of the action ``call``; updates the file
+        pointers, the arms' jobs and the count of placements (not ``state``)."""
+        arm = int(call.args[0]) if call.args else 0
+        if call.name == "read_record":
+            return [(self._next(arm), ASSIGNED - 1 + arm)]
+        if call.name in ("pick_component", "place_component"):
+            job = self.job[arm]
+            if job is None:
+                return []
+            if call.name == "pick_component":
+                return [(job, HELD - 1 + arm)]
+            self.job[arm] = None
+            self.placed += 1
+            return [(job, PLACED)]
+        if call.name == "feed_pcb":  # a new board: the last one stays shown until then
+            return [(c, PENDING) for c, s in enumerate(self.state) if s == PLACED]
+        if call.name == "reset_file_pointer":
+            self.pointer = {1: self.files[1][0], 2: self.files[2][0]}
+        return []
+
+    def _next(self, arm: int) -> int:
+        """Assign the next record of ``arm``'s file (the shared file: one pointer)."""
+        c = self.pointer[1 if self.shared else arm]
+        self.pointer[1 if self.shared else arm] = c + 1
+        if self.shared:
+            self.pointer[2] = self.pointer[1]
+        self.job[arm] = c
+        return c
+
+
 def workspace(
     net: Net,
     components: Sequence[Component] | Mapping[int, Sequence[Component]],
@@ -51,46 +93,34 @@ def workspace(
     """The page's ``robot`` data (see the module docstring); ``every`` must be the
     timeline's snapshot interval.  Pixels throughout (one step = 10 px)."""
     comps, files = _files(components)
-    shared = files[1] == files[2]
-    pointer = {1: files[1][0], 2: files[2][0]}
-    state = [PENDING] * len(comps)
-    job: dict[int, int | None] = {1: None, 2: None}
+    fold = _Components(files, len(comps))
     actions = {t.name: t.action for t in net.transitions if t.action is not None}
     deltas: list[int] = []
     offsets = [0]
-    snaps = [list(state)]
+    snaps = [list(fold.state)]
     placed_at: list[tuple[int, int]] = []  # (time, placed so far) after each event
-    placed = 0
     for i, rec in enumerate(net_records[1:], start=1):
         call = actions.get(rec.get("transition", "")) if rec["event"] in ("start", "fire") else None
-        changes: list[tuple[int, int]] = []
-        if call is not None:
-            arm = int(call.args[0]) if call.args else 0
-            if call.name == "read_record":
-                c = pointer[1 if shared else arm]
-                pointer[1 if shared else arm] = c + 1
-                if shared:
-                    pointer[2] = pointer[1]
-                job[arm] = c
-                changes.append((c, ASSIGNED - 1 + arm))
-            elif call.name == "pick_component" and job[arm] is not None:
-                changes.append((job[arm], HELD - 1 + arm))  # type: ignore[arg-type]
-            elif call.name == "place_component" and job[arm] is not None:
-                changes.append((job[arm], PLACED))  # type: ignore[arg-type]
-                job[arm] = None
-                placed += 1
-            elif call.name == "feed_pcb":  # a new board: the last one stays shown until then
-                changes += [(c, PENDING) for c, s in enumerate(state) if s == PLACED]
-            elif call.name == "reset_file_pointer":
-                pointer = {1: files[1][0], 2: files[2][0]}
-        for c, s in changes:
-            state[c] = s
+        for c, s in fold.changes(call) if call is not None else ():
+            fold.state[c] = s
             deltas += (c, s)
         offsets.append(len(deltas))
-        placed_at.append((int(rec["time"]), placed))
+        placed_at.append((int(rec["time"]), fold.placed))
         if i % every == 0:
-            snaps.append(list(state))
+            snaps.append(list(fold.state))
     _check_placed(placed_at, positions)
+    return {
+        **_geometry(g, sd),
+        "components": [[c.x, c.y] for c in comps],
+        **_arms(positions, g),
+        "cd": deltas,
+        "cdo": offsets,
+        "csnaps": snaps,
+    }
+
+
+def _geometry(g: Geometry, sd: int | None) -> dict[str, Any]:
+    """The workspace's fixed parts and the safety distance, in pixels."""
     return {
         "width": g.width * STEP_PX,
         "height": g.height * STEP_PX,
@@ -105,15 +135,17 @@ def workspace(
         "feeders": [g.feeder_xy(f)[0] * STEP_PX for f in range(g.feeders)],
         "feeder_y": g.feeder_y * STEP_PX,
         "sd": None if sd is None else sd * STEP_PX,
-        "components": [[c.x, c.y] for c in comps],
+    }
+
+
+def _arms(positions: Sequence[dict[str, Any]], g: Geometry) -> dict[str, Any]:
+    """The position trace per time step: times, both arms, placements, collisions."""
+    return {
         "times": [int(p["time"]) for p in positions],
         "arm1": [v for p in positions for v in p["arm1"]],
         "arm2": [v for p in positions for v in p["arm2"]],
         "placed": [int(p["placed"]) for p in positions],
         "collide": [1 if _collide(p["arm1"], p["arm2"], g) else 0 for p in positions],  # fmt: skip
-        "cd": deltas,
-        "cdo": offsets,
-        "csnaps": snaps,
     }
 
 

@@ -3,9 +3,10 @@
 The runs drawn are those the experiment's ``[html]`` table selects (robots or
 configurations, component counts, seeds; no table: every run).  Each page is made by running
 the run once more from its inputs (:func:`pnl.runtime.robot.sweep.plan` gives them, seeded as
-in the sweep) with the net's trace and the arms' positions recorded
-(:func:`pnl.commands.robot_page.run_page`); the page's run must measure what the sweep
-stored (its steps and completion), else it is an error: the page would show another run.
+in the sweep) with the net's trace and the arms' positions recorded, by the page maker the
+caller gives (:func:`pnl.commands.robot_page.sweep_page`: this package draws no page, the
+page is the compiler's); the page's run must measure what the sweep stored (its steps and
+completion), else it is an error: the page would show another run.
 
 Pages go to ``DIR/html/<configuration>-n<count>-seed<seed>[-<settings>].html``, with
 ``DIR/html/index.html`` linking them beside their measures.  Every file is written
@@ -16,12 +17,16 @@ from __future__ import annotations
 
 import html
 import re
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from pnl.commands.robot_page import run_page
 from pnl.fileio import write_text_atomic
 from pnl.runtime.robot.sweep import Run, SweepResult, describe, plan
+
+# a run and its page's title -> the page and the measures of the run drawn (at least
+# ``steps``, ``completed``, ``collisions``, ``placed``)
+PageMaker = Callable[[Run, str], tuple[str, dict[str, Any]]]
 
 
 class PageError(Exception):
@@ -48,9 +53,10 @@ def page_name(run: Run) -> str:
     return re.sub(r"[^A-Za-z0-9_-]+", "_", "-".join(parts)) + ".html"
 
 
-def write_pages(result: SweepResult, out_dir: Path) -> list[Path]:
-    """Write the page of every selected run and the index under ``out_dir / "html"``;
-    returns the paths written (the index last).  Raises :class:`PageError`."""
+def write_pages(result: SweepResult, out_dir: Path, make: PageMaker) -> list[Path]:
+    """Write the page of every selected run (made by ``make``) and the index under
+    ``out_dir / "html"``; returns the paths written (the index last).  Raises
+    :class:`PageError`, also for a ``ValueError`` or ``RuntimeError`` of ``make``."""
     stored = {row["run"]: row for row in result.rows}
     folder = out_dir / "html"
     folder.mkdir(parents=True, exist_ok=True)
@@ -62,15 +68,7 @@ def write_pages(result: SweepResult, out_dir: Path) -> list[Path]:
             continue  # a failed run: reported by the sweep, nothing to draw
         label = describe(run)
         try:
-            page, got = run_page(
-                run.net,
-                run.files,
-                run.safety_distance,
-                f"{result.experiment.name}: {label}",
-                pcbs=run.pcbs,
-                geometry=run.geometry,
-                retreat=run.retreat,
-            )
+            page, got = make(run, f"{result.experiment.name}: {label}")
         except (ValueError, RuntimeError) as err:
             raise PageError(f"{label}: {err}") from None
         if (got["steps"], got["completed"]) != (row["steps"], row["completed"]):
