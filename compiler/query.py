@@ -10,6 +10,10 @@ abstraction the verifier explores (:mod:`pnl.compiler.abstraction`):
   witness is a shortest firing sequence.  An upper bound starts from the structural bound
   of the P-semiflows (:mod:`pnl.compiler.upper`) and stops exploring once a marking attains
   it; otherwise the answer is the maximum over the complete state space.
+* with ``QueryOptions.reduction`` (the default) the ``E F``/``A G`` goals are searched on
+  the space reduced by reachability-preserving stubborn sets
+  (:mod:`pnl.compiler.stubborn_reach`, technique ``STUBBORN_SETS``), the upper bounds on the
+  full one; ``E F deadlock`` goes to :mod:`pnl.compiler.deadlock_search`;
 * the goals that the first ``QueryOptions.state_equation_after`` markings leave open go to
   the state equation (:mod:`pnl.compiler.state_equation`, see :func:`state_equation_pass`)
   before the exploration goes on: it may prove a target unreachable (technique
@@ -36,7 +40,7 @@ and, when there is one, the abstract witness as a candidate.  A budget that runs
 >>> q = Query("q1", Exists(Finally(Atom(Compare(((1, 1),), "==", 2)))), "ctl")
 >>> r = check_queries(b.build(), [q, Query("ub", None, "bound", (1,))])
 >>> r[0].status, r[0].witness, r[0].mcc_line()
-('holds', ['T', 'T'], 'FORMULA q1 TRUE TECHNIQUES EXPLICIT ON_THE_FLY')
+('holds', ['T', 'T'], 'FORMULA q1 TRUE TECHNIQUES EXPLICIT ON_THE_FLY STUBBORN_SETS')
 >>> r[1].status, r[1].value, r[1].mcc_line()
 ('holds', 2, 'FORMULA ub 2 TECHNIQUES EXPLICIT STRUCTURAL_BOUNDS')
 """
