@@ -11,9 +11,15 @@
 * Robot 3 (``models/dual_arm/robot3.pnl``): ``verify(..., Options(deadlock_only=True))``
   with and without reduction (deadlock freedom with the declared final markings and host
   waits; the full space has 2,818,008 markings).
+* Robot 3 and Robot 4, deadlock freedom and every declared property:
+  ``verify(..., Options(safety_only=True))`` (``pnlc verify --safety-only``: each verdict
+  on its reduced space) against ``Options(liveness=False, reduction=False)`` (``pnlc verify
+  --no-liveness --no-reduction``: the full exploration, Robot 4 with ``--max-states
+  12000000``); ``--cells`` adds ``models/dual_arm/two_cells.pnl`` (reduced only: its full
+  space is out of reach).
 
-Each line: stored markings, seconds, the answer; then the ratio.  Every measurement runs in
-a fresh subprocess.
+Each line: stored markings, seconds, peak resident memory, the answer; then the ratios.
+Every measurement runs in a fresh subprocess.
 """
 
 from __future__ import annotations
@@ -65,6 +71,19 @@ def child(kind: str, arg: str, reduced: bool, budget: int) -> dict[str, object]:
     import pnl
     from pnl.compiler.verify import Options, verify
 
+    if kind == "safety":
+        net = pnl.load(str(ROOT / arg))
+        t0 = time.perf_counter()
+        opts = Options(max_states=budget, liveness=False, reduction=reduced, safety_only=reduced)
+        rep = verify(net, opts)
+        dt = time.perf_counter() - t0
+        if reduced:
+            stored = rep.reduction_json()["stored"]
+        else:
+            stored = rep.space.n_states
+        verdicts = [rep.deadlock_free.status] + [v.status for _, _, v in rep.properties]
+        answer = f"deadlock + properties: {' '.join(verdicts)}; bounded {rep.bounded.status}"
+        return {"stored": stored, "seconds": dt, "answer": answer}
     net = pnl.load(str(ROOT / arg))
     t0 = time.perf_counter()
     rep = verify(net, Options(deadlock_only=True, reduction=reduced, max_states=budget))
@@ -82,9 +101,28 @@ def run(kind: str, arg: str, reduced: bool, budget: int) -> dict[str, object]:
     return res
 
 
+def _child_json(kind: str, arg: str, reduced: bool, budget: int) -> str:
+    import resource
+
+    res = child(kind, arg, reduced, budget)
+    res["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return json.dumps(res)
+
+
 def line(label: str, r: dict[str, object]) -> str:
     stored = "—" if r["stored"] is None else f"{r['stored']:,}"
-    return f"  {label:<14} {stored:>12} markings  {r['seconds']:8.3f} s  {r['answer']}"
+    mb = f"{r['peak_mb']:7.0f} MB"
+    return f"  {label:<14} {stored:>12} markings  {r['seconds']:8.3f} s  {mb}  {r['answer']}"
+
+
+def ratios(red: dict[str, object], full: dict[str, object]) -> str:
+    stored = int(red["stored"]) / int(full["stored"])  # type: ignore[call-overload]
+    speed = float(full["seconds"]) / float(red["seconds"])  # type: ignore[arg-type]
+    mem = float(full["peak_mb"]) / float(red["peak_mb"])  # type: ignore[arg-type]
+    return (
+        f"  stored {100 * stored:.2f} % of the full space; {speed:.1f}x faster; "
+        f"{mem:.1f}x less peak memory"
+    )
 
 
 def main() -> None:
@@ -92,11 +130,12 @@ def main() -> None:
     ap.add_argument("--phil", type=int, nargs="*", default=[20, 50])
     ap.add_argument("--budget", type=int, default=1_000_000, help="unreduced state budget")
     ap.add_argument("--no-robot", action="store_true")
+    ap.add_argument("--cells", action="store_true", help="also two_cells.pnl, reduced only")
     ap.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
         kind, arg, red, budget = args.child
-        print(json.dumps(child(kind, arg, red == "1", int(budget))))
+        print(_child_json(kind, arg, red == "1", int(budget)))
         return
     for n in args.phil:
         print(f"philosophers-{n}: E F deadlock, breadth first, stopped at the first deadlock")
@@ -117,8 +156,19 @@ def main() -> None:
         full = run("robot", model, False, 3_000_000)
         print(line("stubborn sets", red))
         print(line("plain", full))
-        ratio = int(red["stored"]) / int(full["stored"])  # type: ignore[call-overload]
-        print(f"  stored ratio {ratio:.4f} ({100 * ratio:.2f} % of the full space)")
+        print(ratios(red, full))
+        for model, budget in (("robot3.pnl", 3_000_000), ("robot4.pnl", 12_000_000)):
+            path = f"models/dual_arm/{model}"
+            print(f"{path}: deadlock freedom and the declared properties")
+            red = run("safety", path, True, 3_000_000)
+            full = run("safety", path, False, budget)
+            print(line("--safety-only", red))
+            print(line("full", full))
+            print(ratios(red, full))
+    if args.cells:
+        path = "models/dual_arm/two_cells.pnl"
+        print(f"{path}: deadlock freedom and the declared properties (reduced only)")
+        print(line("--safety-only", run("safety", path, True, 30_000_000)))
 
 
 if __name__ == "__main__":

@@ -521,6 +521,7 @@ def verify(net: Net, options: Options = Options(), progress: Progress | None = N
             max_states=max_states,
             max_bytes=options.max_bytes,
             invariant_timeout=options.invariant_timeout,
+            state_equation_after=0,  # the LP first: no exploration for what it proves
         )
         got = check_queries(net, queries, qopts, progress, prep, qstats)
         applied = (*applied, *(x for x in qstats.applied if x not in applied))
