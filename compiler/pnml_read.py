@@ -73,6 +73,15 @@ def _text(el: ET.Element | None) -> str | None:
     return None
 
 
+def _pnl_tool(el: ET.Element) -> dict[str, str] | None:
+    """The attributes of the last ``<toolspecific tool="pnl">`` child of ``el``, if any."""
+    found = None
+    for ts in el:
+        if _local(ts.tag) == "toolspecific" and ts.get("tool") == "pnl":
+            found = dict(ts.attrib)
+    return found
+
+
 @dataclass
 class _Raw:
     places: dict[str, tuple[str | None, int]] = field(default_factory=dict)  # id -> name, m0
@@ -150,52 +159,60 @@ class _Reader:
                 stack.pop()
                 continue
             tag = _local(el.tag)
-            eid = el.get("id")
             if tag == "page":
                 stack.append(iter(el))
-                continue
-            if tag in ("place", "transition") and eid is not None:
-                for ts in el:
-                    if _local(ts.tag) == "toolspecific" and ts.get("tool") == "pnl":
-                        raw.extra[eid] = dict(ts.attrib)
-            if tag in ("place", "transition") and eid is None:
-                self.err(f"a <{tag}> without an id")
-            elif tag == "place":
-                assert eid is not None
-                name = _text(_child(el, "name"))
-                m0 = self.number(
-                    _text(_child(el, "initialMarking")), f"place {eid!r} initial marking", 0
-                )
-                if eid in raw.places or eid in raw.transitions:
-                    self.err(f"duplicate node id {eid!r}")
-                raw.places[eid] = (name, m0)
-            elif tag == "transition":
-                assert eid is not None
-                if eid in raw.places or eid in raw.transitions:
-                    self.err(f"duplicate node id {eid!r}")
-                raw.transitions[eid] = _text(_child(el, "name"))
+            elif tag in ("place", "transition"):
+                self.node(el, tag, raw)
             elif tag in ("referencePlace", "referenceTransition"):
-                ref = el.get("ref")
-                if eid is None or ref is None:
-                    self.err(f"a <{tag}> without id or ref")
-                else:
-                    raw.refs[eid] = ref
+                self.reference(el, tag, raw)
             elif tag == "arc":
-                src, dst = el.get("source"), el.get("target")
-                if src is None or dst is None:
-                    self.err(f"arc {eid!r} without source or target")
-                    continue
-                kind = self.arc_kind(el)
-                w = self.number(_text(_child(el, "inscription")), f"arc {eid!r} inscription", 1)
-                if w < 1 and kind != "reset":
-                    self.err(f"arc {eid!r}: weight {w} must be >= 1")
-                    continue
-                raw.arcs.append((src, dst, kind, w, eid or f"{src}->{dst}"))
-                ex: dict[str, str] = {}
-                for ts in el:
-                    if _local(ts.tag) == "toolspecific" and ts.get("tool") == "pnl":
-                        ex = dict(ts.attrib)
-                raw.arc_extra.append(ex)
+                self.arc(el, raw)
+
+    def node(self, el: ET.Element, tag: str, raw: _Raw) -> None:
+        """A ``<place>`` or ``<transition>``: its name, initial marking (places) and pnl
+        data into ``raw``; an error for a missing or duplicate id."""
+        eid = el.get("id")
+        if eid is None:
+            self.err(f"a <{tag}> without an id")
+            return
+        extra = _pnl_tool(el)
+        if extra is not None:
+            raw.extra[eid] = extra
+        name = _text(_child(el, "name"))
+        if tag == "place":
+            m0 = self.number(
+                _text(_child(el, "initialMarking")), f"place {eid!r} initial marking", 0
+            )
+        if eid in raw.places or eid in raw.transitions:
+            self.err(f"duplicate node id {eid!r}")
+        if tag == "place":
+            raw.places[eid] = (name, m0)
+        else:
+            raw.transitions[eid] = name
+
+    def reference(self, el: ET.Element, tag: str, raw: _Raw) -> None:
+        """A reference node: an alias of the node it names (resolved by :func:`_resolve`)."""
+        eid, ref = el.get("id"), el.get("ref")
+        if eid is None or ref is None:
+            self.err(f"a <{tag}> without id or ref")
+        else:
+            raw.refs[eid] = ref
+
+    def arc(self, el: ET.Element, raw: _Raw) -> None:
+        """An ``<arc>``: appended to ``raw.arcs`` (its pnl data to ``raw.arc_extra``) unless
+        it lacks an end or has a weight below 1 (an error; reset arcs may weigh 0)."""
+        eid = el.get("id")
+        src, dst = el.get("source"), el.get("target")
+        if src is None or dst is None:
+            self.err(f"arc {eid!r} without source or target")
+            return
+        kind = self.arc_kind(el)
+        w = self.number(_text(_child(el, "inscription")), f"arc {eid!r} inscription", 1)
+        if w < 1 and kind != "reset":
+            self.err(f"arc {eid!r}: weight {w} must be >= 1")
+            return
+        raw.arcs.append((src, dst, kind, w, eid or f"{src}->{dst}"))
+        raw.arc_extra.append(_pnl_tool(el) or {})
 
     def finals(self, net: ET.Element, raw: _Raw) -> None:
         fm = _child(net, "finalmarkings")
@@ -318,37 +335,12 @@ def read_pnml_ids(path: str) -> tuple[Net, dict[str, str]]:
 
 
 def _parse(text: str | bytes, file: str) -> tuple[Net, dict[str, str]]:
+    """The net of ``text`` and its map from PNML node id to net name; raises
+    :class:`PnlError` with every problem found (XML and net-type problems stop at once)."""
+    net_el = _pt_net(_xml_root(text, file), file)
     reader = _Reader(file)
-    try:
-        root = DET.fromstring(text)
-    except DefusedXmlException as e:
-        raise PnlError(
-            [Diagnostic(Span(file, 1, 1, 1, 2), f"refused unsafe XML ({type(e).__name__})")]
-        ) from e
-    except ET.ParseError as e:
-        line, col = e.position
-        raise PnlError(
-            [Diagnostic(Span(file, line, col + 1, line, col + 2), f"malformed XML: {e}")]
-        ) from e
-    except (LookupError, ValueError) as e:  # an unknown encoding= in the XML declaration
-        raise PnlError(
-            [Diagnostic(Span(file, 1, 1, 1, 2), f"malformed XML: {' '.join(str(e).split())}")]
-        ) from e
-    if _local(root.tag) != "pnml":
-        raise PnlError([Diagnostic(Span(file, 1, 1, 1, 2), "not PNML: the root is not <pnml>")])
-    nets = [c for c in root if _local(c.tag) == "net"]
-    if not nets:
-        raise PnlError([Diagnostic(Span(file, 1, 1, 1, 2), "no <net> element")])
-    net_el = nets[0]
-    ntype = (net_el.get("type") or "").lower()
-    if any(k in ntype for k in ("symmetricnet", "highlevel", "hlpn", "coloured", "colored")):
-        raise PnlError(
-            [Diagnostic(Span(file, 1, 1, 1, 2), f"unsupported net type {ntype!r} (P/T only)")]
-        )
     raw = _Raw()
-    for ts in net_el:
-        if _local(ts.tag) == "toolspecific" and ts.get("tool") == "pnl":
-            raw.net_extra = dict(ts.attrib)
+    raw.net_extra = _pnl_tool(net_el) or {}
     reader.walk(net_el, raw)
     _drop_encoding(raw)
     reader.finals(net_el, raw)
@@ -358,6 +350,53 @@ def _parse(text: str | bytes, file: str) -> tuple[Net, dict[str, str]]:
     all_names.update(raw.transitions)
     names = _unique_names(ids, all_names)
     b = NetBuilder(net_name)
+    _add_places(b, raw, names, reader)
+    arcs = _Arcs(raw, names, reader)
+    for arc, aex in zip(raw.arcs, raw.arc_extra, strict=True):
+        arcs.add(arc, aex)
+    _add_transitions(b, raw, names, arcs, reader)
+    _add_finals(b, raw, names, reader)
+    if reader.errors:
+        raise PnlError(reader.errors)
+    return b.build(), {i: names[i] for i in ids}
+
+
+def _fail(file: str, msg: str) -> PnlError:
+    return PnlError([Diagnostic(Span(file, 1, 1, 1, 2), msg)])
+
+
+def _xml_root(text: str | bytes, file: str) -> ET.Element:
+    """The root element of ``text``, parsed safely; :class:`PnlError` (at the parser's line
+    and column when it gives one) for unsafe or malformed XML."""
+    try:
+        root: ET.Element = DET.fromstring(text)
+    except DefusedXmlException as e:
+        raise _fail(file, f"refused unsafe XML ({type(e).__name__})") from e
+    except ET.ParseError as e:
+        line, col = e.position
+        raise PnlError(
+            [Diagnostic(Span(file, line, col + 1, line, col + 2), f"malformed XML: {e}")]
+        ) from e
+    except (LookupError, ValueError) as e:  # an unknown encoding= in the XML declaration
+        raise _fail(file, f"malformed XML: {' '.join(str(e).split())}") from e
+    return root
+
+
+def _pt_net(root: ET.Element, file: str) -> ET.Element:
+    """The first ``<net>`` of a ``<pnml>`` root; :class:`PnlError` unless it is a P/T net."""
+    if _local(root.tag) != "pnml":
+        raise _fail(file, "not PNML: the root is not <pnml>")
+    nets = [c for c in root if _local(c.tag) == "net"]
+    if not nets:
+        raise _fail(file, "no <net> element")
+    ntype = (nets[0].get("type") or "").lower()
+    if any(k in ntype for k in ("symmetricnet", "highlevel", "hlpn", "coloured", "colored")):
+        raise _fail(file, f"unsupported net type {ntype!r} (P/T only)")
+    return nets[0]
+
+
+def _add_places(b: NetBuilder, raw: _Raw, names: dict[str, str], reader: _Reader) -> None:
+    """The places of ``raw`` with their pnl capacity and host role (errors to ``reader``)."""
     for pid, (_, m0) in raw.places.items():
         ex = raw.extra.get(pid, {})
         cap = reader.number(ex.get("capacity"), f"place {pid!r} capacity", -1)
@@ -368,81 +407,120 @@ def _parse(text: str | bytes, file: str) -> tuple[Net, dict[str, str]]:
             b.place(names[pid], m0, None if cap < 0 else cap, host or HostRole.NONE)
         except ValueError as err:
             reader.err(f"place {pid!r}: {err}")
-    pre: dict[str, dict[str, int]] = {t: {} for t in raw.transitions}
-    post: dict[str, dict[str, int]] = {t: {} for t in raw.transitions}
-    inh: dict[str, dict[str, int]] = {t: {} for t in raw.transitions}
-    read: dict[str, dict[str, int]] = {t: {} for t in raw.transitions}
-    for (src0, dst0, kind, w, aid), aex in zip(raw.arcs, raw.arc_extra, strict=True):
+
+
+class _Arcs:
+    """The arcs of each transition of ``raw`` (by PNML id) as ``{place name: weight}`` for
+    :meth:`NetBuilder.transition`: parallel input and output arcs add up, read arcs keep the
+    largest weight, inhibitor arcs the smallest."""
+
+    def __init__(self, raw: _Raw, names: dict[str, str], reader: _Reader) -> None:
+        self.raw, self.names, self.reader = raw, names, reader
+        self.pre: dict[str, dict[str, int]] = {t: {} for t in raw.transitions}
+        self.post: dict[str, dict[str, int]] = {t: {} for t in raw.transitions}
+        self.inh: dict[str, dict[str, int]] = {t: {} for t in raw.transitions}
+        self.read: dict[str, dict[str, int]] = {t: {} for t in raw.transitions}
+
+    def add(self, arc: tuple[str, str, str, int, str], aex: dict[str, str]) -> None:
+        """One arc of ``raw`` with its pnl data ``aex``; an error for an arc pnl cannot
+        represent (reset, transport, a non-normal output arc, not place-to-transition)."""
+        raw = self.raw
+        src0, dst0, kind, w, aid = arc
         src, dst = _resolve(src0, raw), _resolve(dst0, raw)
         if kind == "normal" and "post" in aex and src in raw.places and dst in raw.transitions:
-            pl, tr = names[src], dst
-            c = reader.number(aex.get("pre"), f"arc {aid!r} pnl pre", 0)
-            r = reader.number(aex.get("read"), f"arc {aid!r} pnl read", 0)
-            v = reader.number(aex.get("post"), f"arc {aid!r} pnl post", 0)
-            if c:
-                pre[tr][pl] = pre[tr].get(pl, 0) + c
-            if r:
-                read[tr][pl] = max(read[tr].get(pl, 0), r)
-            if v:
-                post[tr][pl] = post[tr].get(pl, 0) + v
-            continue
+            self.read_pair(self.names[src], dst, aid, aex)
+            return
         if kind == "inhibitor" and aex.get("role") == "capacity":  # the net's own arc
-            w = reader.number(aex.get("inhibit"), f"arc {aid!r} pnl inhibit", w)
+            w = self.reader.number(aex.get("inhibit"), f"arc {aid!r} pnl inhibit", w)
         if kind == "normal" and "post" in aex and src in raw.transitions:
-            continue  # the output half of a read-arc pair: its tokens are in the input half
+            return  # the output half of a read-arc pair: its tokens are in the input half
         if kind in ("reset", "transport"):
-            reader.err(f"arc {aid!r}: {kind} arcs are not supported")
-            continue
-        if src in raw.places and dst in raw.transitions:
-            pl, tr = names[src], dst
-            if kind == "normal":
-                pre[tr][pl] = pre[tr].get(pl, 0) + w
-            elif kind == "inhibitor":
-                inh[tr][pl] = min(inh[tr].get(pl, w), w)
-            else:
-                read[tr][pl] = max(read[tr].get(pl, 0), w)
+            self.reader.err(f"arc {aid!r}: {kind} arcs are not supported")
+        elif src in raw.places and dst in raw.transitions:
+            self.input(self.names[src], dst, kind, w)
         elif src in raw.transitions and dst in raw.places:
             if kind != "normal":
-                reader.err(f"arc {aid!r}: a {kind} arc must go from a place to a transition")
-                continue
-            pl = names[dst]
-            post[src][pl] = post[src].get(pl, 0) + w
+                self.reader.err(f"arc {aid!r}: a {kind} arc must go from a place to a transition")
+                return
+            post = self.post[src]
+            pl = self.names[dst]
+            post[pl] = post.get(pl, 0) + w
         else:
-            reader.err(f"arc {aid!r} must join a place and a transition ({src0} -> {dst0})")
+            self.reader.err(f"arc {aid!r} must join a place and a transition ({src0} -> {dst0})")
+
+    def read_pair(self, pl: str, tr: str, aid: str, aex: dict[str, str]) -> None:
+        """The input half of a read-arc pair ``pnlc export`` wrote: the pnl input, read and
+        output weights it records."""
+        c = self.reader.number(aex.get("pre"), f"arc {aid!r} pnl pre", 0)
+        r = self.reader.number(aex.get("read"), f"arc {aid!r} pnl read", 0)
+        v = self.reader.number(aex.get("post"), f"arc {aid!r} pnl post", 0)
+        pre, read, post = self.pre[tr], self.read[tr], self.post[tr]
+        if c:
+            pre[pl] = pre.get(pl, 0) + c
+        if r:
+            read[pl] = max(read.get(pl, 0), r)
+        if v:
+            post[pl] = post.get(pl, 0) + v
+
+    def input(self, pl: str, tr: str, kind: str, w: int) -> None:
+        """A place-to-transition arc of ``kind`` normal, inhibitor or read."""
+        if kind == "normal":
+            pre = self.pre[tr]
+            pre[pl] = pre.get(pl, 0) + w
+        elif kind == "inhibitor":
+            inh = self.inh[tr]
+            inh[pl] = min(inh.get(pl, w), w)
+        else:
+            read = self.read[tr]
+            read[pl] = max(read.get(pl, 0), w)
+
+
+def _priority(text: str, reader: _Reader, tid: str) -> int:
+    """A pnl priority (0 and an error unless a 32-bit-range integer of at most 10 digits)."""
+    if not re.fullmatch(r"-?\d{1,10}", text) or not in_range(int(text)):
+        reader.err(f"transition {tid!r}: bad pnl priority {text!r}")
+        return 0
+    return int(text)
+
+
+def _add_transitions(
+    b: NetBuilder, raw: _Raw, names: dict[str, str], arcs: _Arcs, reader: _Reader
+) -> None:
+    """The transitions of ``raw`` with their arcs and pnl timing and priority (errors to
+    ``reader``, among them arc weights out of range)."""
     for tid in raw.transitions:
         ex = raw.extra.get(tid, {})
         timing = _timing(ex.get("timing"), reader, tid)
-        prio = ex.get("priority", "0")
-        if not re.fullmatch(r"-?\d{1,10}", prio) or not in_range(int(prio)):
-            reader.err(f"transition {tid!r}: bad pnl priority {prio!r}")
-            prio = "0"
-        for role, arcs in (("input", pre), ("output", post)):
-            heavy = [pl for pl, w in arcs[tid].items() if not in_range(w)]
+        prio = _priority(ex.get("priority", "0"), reader, tid)
+        for role, weights in (("input", arcs.pre[tid]), ("output", arcs.post[tid])):
+            heavy = [pl for pl, w in weights.items() if not in_range(w)]
             if heavy:
-                reader.err(too_big(arcs[tid][heavy[0]], f"transition {tid!r}: {role} weight"))
+                reader.err(too_big(weights[heavy[0]], f"transition {tid!r}: {role} weight"))
         try:
             b.transition(
                 names[tid],
-                pre[tid],
-                post[tid],
-                inh[tid],
-                read[tid],
+                arcs.pre[tid],
+                arcs.post[tid],
+                arcs.inh[tid],
+                arcs.read[tid],
                 timing=timing,
-                priority=int(prio),
+                priority=prio,
             )
         except (ValueError, KeyError) as err:  # reported with the reader's other errors
             reader.err(f"transition {tid!r}: {err}")
+
+
+def _add_finals(b: NetBuilder, raw: _Raw, names: dict[str, str], reader: _Reader) -> None:
+    """Each final marking of ``raw`` as the property ``final<k>``: every place at its
+    value (0 when not listed); an error for a marking naming an unknown place."""
     pix = {names[p]: i for i, p in enumerate(raw.places)}
     for k, fmk in enumerate(raw.finals):
-        terms: list[Predicate] = []
         bad = [r for r in fmk if r not in raw.places]
         if bad:
             reader.err(f"final marking refers to unknown place(s) {', '.join(bad)}")
             continue
-        for pid in raw.places:
-            terms.append(Compare(((pix[names[pid]], 1),), "==", fmk.get(pid, 0)))
+        terms: list[Predicate] = [
+            Compare(((pix[names[pid]], 1),), "==", fmk.get(pid, 0)) for pid in raw.places
+        ]
         pred: Predicate = PAnd(tuple(terms)) if len(terms) != 1 else terms[0]
-        b.finals.append(Final(f"final{k}", pred, Span(file, 1, 1, 1, 2)))
-    if reader.errors:
-        raise PnlError(reader.errors)
-    return b.build(), {i: names[i] for i in ids}
+        b.finals.append(Final(f"final{k}", pred, Span(reader.file, 1, 1, 1, 2)))
