@@ -81,6 +81,9 @@ def _fresh(name: str, used: set[str]) -> str:
     return name
 
 
+_Weights = dict[int, int]  # place -> weight, the arcs of one transition
+
+
 def encode(net: Net, uncapped: Collection[int] = ()) -> PlainNet:
     """The plain P/T net (with inhibitor arcs) that behaves as ``net`` under pnl's rule;
     transitions in ``uncapped`` skip the capacity check (as in the verifier)."""
@@ -93,19 +96,14 @@ def encode(net: Net, uncapped: Collection[int] = ()) -> PlainNet:
     complement: dict[int, int] = {}
     fallback: set[int] = set()
     for p in net.places:
-        k = p.capacity
-        if k is None:
+        if p.capacity is None:
             continue
-        safe = p.initial <= k
-        for t in net.transitions:
-            gain = post[t.index].get(p.index, 0) - pre[t.index].get(p.index, 0)
-            if t.index in uncapped and gain > 0:
-                stop = inhibit[t.index].get(p.index)  # disabled while m(P) >= stop
-                safe = safe and stop is not None and stop <= k - gain + 1
-        if safe:
+        if _bounded(net, p.index, p.capacity, pre, post, inhibit, uncapped):
             complement[p.index] = len(places)
             places.append(
-                PlainPlace(_fresh(f"{p.name}:free", used), k - p.initial, "complement", p.index)
+                PlainPlace(
+                    _fresh(f"{p.name}:free", used), p.capacity - p.initial, "complement", p.index
+                )
             )
         else:
             fallback.add(p.index)
@@ -113,42 +111,103 @@ def encode(net: Net, uncapped: Collection[int] = ()) -> PlainNet:
     arcs: list[PlainArc] = []
     for t in net.transitions:
         ti = t.index
-        for q in sorted(set(pre[ti]) | set(read[ti]) | set(post[ti])):
-            c, r, w = pre[ti].get(q, 0), read[ti].get(q, 0), post[ti].get(q, 0)
-            i_w, o_w = max(c, r), w + max(c, r) - c
-            pnl = {"pre": c, "read": r, "post": w} if r else None
-            if i_w:
-                arcs.append(PlainArc(ti, q, "input", i_w, pnl))
-            if o_w:
-                arcs.append(PlainArc(ti, q, "output", o_w, {"post": w} if r else None))
-        inh = dict(inhibit[ti])
-        checks: dict[int, int] = {}
+        arcs += _flow_arcs(ti, pre[ti], read[ti], post[ti])
+        checks: _Weights = {}
         dead = False
         if ti not in uncapped:
-            for q, w in post[ti].items():
-                k = net.places[q].capacity
-                if k is None or q not in fallback:
-                    continue
-                lim = k + pre[ti].get(q, 0) - w + 1
-                if lim < 1:
-                    dead = True
-                elif q not in inh or lim < inh[q]:
-                    checks[q] = lim
-        for q in sorted(set(inh) | set(checks)):
-            if q in checks:  # keeps the net's own (weaker) inhibitor arc for reading back
-                own = {"inhibit": inh[q]} if q in inh else None
-                arcs.append(PlainArc(ti, q, "inhibitor", checks[q], own, "capacity"))
-            else:
-                arcs.append(PlainArc(ti, q, "inhibitor", inh[q]))
-        for q, cp in complement.items():
-            c, w = pre[ti].get(q, 0), post[ti].get(q, 0)
-            if w > c:
-                arcs.append(PlainArc(ti, cp, "input", w - c, None, "complement"))
-            elif c > w:
-                arcs.append(PlainArc(ti, cp, "output", c - w, None, "complement"))
+            checks, dead = _capacity_checks(net, fallback, pre[ti], post[ti], inhibit[ti])
+        arcs += _inhibitor_arcs(ti, inhibit[ti], checks)
+        arcs += _complement_arcs(ti, complement, pre[ti], post[ti])
         if dead:
             if never is None:
                 never = len(places)
                 places.append(PlainPlace(_fresh("pnl:never", used), 0, "never"))
             arcs.append(PlainArc(ti, never, "input", 1, None, "capacity"))
     return PlainNet(net, tuple(places), tuple(arcs), complement, frozenset(fallback))
+
+
+def _bounded(
+    net: Net,
+    q: int,
+    k: int,
+    pre: list[_Weights],
+    post: list[_Weights],
+    inhibit: list[_Weights],
+    uncapped: Collection[int],
+) -> bool:
+    """Whether ``m(q) <= k`` is invariant, so that a complement place can encode the
+    capacity ``k`` of place ``q``: it holds initially and every unchecked (``uncapped``)
+    transition that raises ``q`` is disabled by an inhibitor arc before it could pass ``k``."""
+    if net.places[q].initial > k:
+        return False
+    for t in net.transitions:
+        gain = post[t.index].get(q, 0) - pre[t.index].get(q, 0)
+        if t.index in uncapped and gain > 0:
+            stop = inhibit[t.index].get(q)  # disabled while m(q) >= stop
+            if stop is None or stop > k - gain + 1:
+                return False
+    return True
+
+
+def _flow_arcs(ti: int, pre: _Weights, read: _Weights, post: _Weights) -> list[PlainArc]:
+    """The input and output arcs of transition ``ti``: per place, input ``max(c, r)`` and
+    output ``w + max(c, r) - c`` (each left out when 0), recording the pnl weights when
+    there is a read arc."""
+    arcs: list[PlainArc] = []
+    for q in sorted(set(pre) | set(read) | set(post)):
+        c, r, w = pre.get(q, 0), read.get(q, 0), post.get(q, 0)
+        i_w, o_w = max(c, r), w + max(c, r) - c
+        pnl = {"pre": c, "read": r, "post": w} if r else None
+        if i_w:
+            arcs.append(PlainArc(ti, q, "input", i_w, pnl))
+        if o_w:
+            arcs.append(PlainArc(ti, q, "output", o_w, {"post": w} if r else None))
+    return arcs
+
+
+def _capacity_checks(
+    net: Net, fallback: Collection[int], pre: _Weights, post: _Weights, inhibit: _Weights
+) -> tuple[_Weights, bool]:
+    """The capacity-check inhibitor weights (``k + c - w + 1``) a checked transition needs
+    on its ``fallback`` output places where they are stronger than its own inhibitor arc,
+    and whether some check can never pass (the transition is dead)."""
+    checks: _Weights = {}
+    dead = False
+    for q, w in post.items():
+        k = net.places[q].capacity
+        if k is None or q not in fallback:
+            continue
+        lim = k + pre.get(q, 0) - w + 1
+        if lim < 1:
+            dead = True
+        elif q not in inhibit or lim < inhibit[q]:
+            checks[q] = lim
+    return checks, dead
+
+
+def _inhibitor_arcs(ti: int, inhibit: _Weights, checks: _Weights) -> list[PlainArc]:
+    """The inhibitor arcs of transition ``ti``, its own merged with its capacity checks (a
+    check keeps the net's own weaker weight for reading back)."""
+    arcs: list[PlainArc] = []
+    for q in sorted(set(inhibit) | set(checks)):
+        if q in checks:
+            own = {"inhibit": inhibit[q]} if q in inhibit else None
+            arcs.append(PlainArc(ti, q, "inhibitor", checks[q], own, "capacity"))
+        else:
+            arcs.append(PlainArc(ti, q, "inhibitor", inhibit[q]))
+    return arcs
+
+
+def _complement_arcs(
+    ti: int, complement: dict[int, int], pre: _Weights, post: _Weights
+) -> list[PlainArc]:
+    """The arcs of transition ``ti`` on the complement places: it takes ``w - c`` tokens
+    from ``P:free`` when it raises ``P``, gives ``c - w`` back when it lowers it."""
+    arcs: list[PlainArc] = []
+    for q, cp in complement.items():
+        c, w = pre.get(q, 0), post.get(q, 0)
+        if w > c:
+            arcs.append(PlainArc(ti, cp, "input", w - c, None, "complement"))
+        elif c > w:
+            arcs.append(PlainArc(ti, cp, "output", c - w, None, "complement"))
+    return arcs

@@ -32,8 +32,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from pnl.compiler.abstraction import StepKind, abstract
-from pnl.compiler.pnml_encode import PlainArc, encode
-from pnl.ir import HostRole, Net
+from pnl.compiler.pnml_encode import PlainArc, PlainPlace, encode
+from pnl.ir import HostRole, Net, Place, Transition
 
 PNML_NS = "http://www.pnml.org/version-2009/grammar/pnml"
 PTNET = "http://www.pnml.org/version-2009/grammar/ptnet"
@@ -118,93 +118,22 @@ def write_pnml(
     pid = [f"p{i}" for i in range(len(e.places))]
     tid = [f"t{t.index}" for t in a.net.transitions]
     for i, pp in enumerate(e.places):
-        el = ET.SubElement(page, "place", id=pid[i])
-        w.label(el, "name", pp.name)
-        if pp.initial or dialect == "pipe":
-            w.label(el, "initialMarking", str(pp.initial), number=True)
-        if pp.role == "complement":
-            assert pp.of is not None
-            _tool(el, role="complement", of=pid[pp.of])
-            continue
-        if pp.role == "never":
-            _tool(el, role="never")
-            continue
-        p = a.net.places[i]
-        attrs: dict[str, str] = {}
-        if p.capacity is not None:
-            attrs["capacity"] = str(p.capacity)
-        if p.host is not HostRole.NONE:
-            attrs["host"] = p.host.value
-        if i >= len(net.places):
-            attrs["role"] = "abstraction"
-        if attrs:
-            _tool(el, **attrs)
+        _write_place(w, page, pid, i, pp, a.net.places[i] if pp.role == "place" else None, net)
     for t in a.net.transitions:
         el = ET.SubElement(page, "transition", id=tid[t.index])
         w.label(el, "name", t.name)
         kind = a.kinds[t.index]
-        attrs = {}
+        attrs: dict[str, str] = {}
         if kind in (StepKind.FILL, StepKind.DRAIN):
             attrs["host-move"] = kind.value
-        elif kind is not StepKind.FIRE:
-            attrs["step"] = kind.value
-        host = kind in (StepKind.FILL, StepKind.DRAIN)
-        mt = None if host else net.transitions[a.source[t.index]]
-        if mt is not None and kind is not StepKind.FINISH:
-            elt = f"transition {mt.name}"
-            if not mt.timing.is_immediate and kind is StepKind.FIRE:
-                attrs["timing"] = str(mt.timing)
-                losses.append(Loss(elt, "timing", str(mt.timing), "it fires atomically", True))
-            elif not mt.timing.is_immediate:
-                losses.append(
-                    Loss(
-                        elt,
-                        "timing",
-                        str(mt.timing),
-                        f"split into {mt.name}:start and {mt.name}:finish, with no duration",
-                        False,
-                    )
-                )
-            if mt.priority:
-                attrs["priority"] = str(mt.priority)
-                losses.append(
-                    Loss(
-                        elt, "priority", str(mt.priority), "every enabled transition may fire", True
-                    )
-                )
-            if mt.guard is not None:
-                attrs["guard"] = str(mt.guard)
-                losses.append(
-                    Loss(elt, "guard", str(mt.guard), "it may fire whenever it is enabled", False)
-                )
-            if mt.action is not None:
-                attrs["action"] = str(mt.action)
-                losses.append(
-                    Loss(elt, "action", str(mt.action), "firing has no effect on the host", False)
-                )
+        else:
+            if kind is not StepKind.FIRE:
+                attrs["step"] = kind.value
+            if kind is not StepKind.FINISH:
+                attrs.update(_source_attrs(net.transitions[a.source[t.index]], kind, losses))
         if attrs:
             _tool(el, **attrs)
-    for p in net.places:
-        if p.host is HostRole.INPUT:
-            losses.append(
-                Loss(
-                    f"place {p.name}",
-                    "host",
-                    "input",
-                    f"the host is the transition host:fill:{p.name}, adding a token at any time",
-                    True,
-                )
-            )
-        elif p.host is HostRole.OUTPUT:
-            losses.append(
-                Loss(
-                    f"place {p.name}",
-                    "host",
-                    "output",
-                    f"the host is the transition host:drain:{p.name}, taking a token at any time",
-                    True,
-                )
-            )
+    losses += _host_losses(net)
     for k, arc in enumerate(e.arcs):
         _write_arc(w, page, arc, k, pid, tid)
         if arc.kind == "inhibitor" and arc.weight > 1 and dialect == "pm4py":
@@ -225,6 +154,87 @@ def write_pnml(
     ET.indent(root)
     text = '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode")
     return text + "\n", losses
+
+
+def _write_place(
+    w: _Writer,
+    page: ET.Element,
+    pid: list[str],
+    i: int,
+    pp: PlainPlace,
+    p: Place | None,
+    net: Net,
+) -> None:
+    """Place ``i`` of the encoded net; ``p`` is the abstraction's place it is (``None`` for
+    an encoding artefact: a complement or ``pnl:never``); ``net`` is the model's net."""
+    el = ET.SubElement(page, "place", id=pid[i])
+    w.label(el, "name", pp.name)
+    if pp.initial or w.dialect == "pipe":
+        w.label(el, "initialMarking", str(pp.initial), number=True)
+    if pp.role == "complement":
+        assert pp.of is not None
+        _tool(el, role="complement", of=pid[pp.of])
+        return
+    if pp.role == "never":
+        _tool(el, role="never")
+        return
+    assert p is not None
+    attrs: dict[str, str] = {}
+    if p.capacity is not None:
+        attrs["capacity"] = str(p.capacity)
+    if p.host is not HostRole.NONE:
+        attrs["host"] = p.host.value
+    if i >= len(net.places):
+        attrs["role"] = "abstraction"
+    if attrs:
+        _tool(el, **attrs)
+
+
+def _source_attrs(mt: Transition, kind: StepKind, losses: list[Loss]) -> dict[str, str]:
+    """The pnl attributes of the step ``kind`` (a firing or the start of a timed firing) of
+    the model's transition ``mt``: its timing (of a firing), priority, guard and action;
+    appends to ``losses`` what a reader of the file will not see of them."""
+    elt = f"transition {mt.name}"
+    attrs: dict[str, str] = {}
+    timing = str(mt.timing)
+    if not mt.timing.is_immediate and kind is StepKind.FIRE:
+        attrs["timing"] = timing
+        losses.append(Loss(elt, "timing", timing, "it fires atomically", True))
+    elif not mt.timing.is_immediate:
+        split = f"split into {mt.name}:start and {mt.name}:finish, with no duration"
+        losses.append(Loss(elt, "timing", timing, split, False))
+    if mt.priority:
+        attrs["priority"] = str(mt.priority)
+        losses.append(
+            Loss(elt, "priority", str(mt.priority), "every enabled transition may fire", True)
+        )
+    if mt.guard is not None:
+        attrs["guard"] = str(mt.guard)
+        losses.append(
+            Loss(elt, "guard", str(mt.guard), "it may fire whenever it is enabled", False)
+        )
+    if mt.action is not None:
+        attrs["action"] = str(mt.action)
+        losses.append(
+            Loss(elt, "action", str(mt.action), "firing has no effect on the host", False)
+        )
+    return attrs
+
+
+def _host_losses(net: Net) -> list[Loss]:
+    """One loss per host place of ``net``: a reader sees its host as a transition that
+    fills or drains it at any time."""
+    losses: list[Loss] = []
+    for p in net.places:
+        if p.host is HostRole.INPUT:
+            what, move, verb = "input", "fill", "adding a token"
+        elif p.host is HostRole.OUTPUT:
+            what, move, verb = "output", "drain", "taking a token"
+        else:
+            continue
+        seen = f"the host is the transition host:{move}:{p.name}, {verb} at any time"
+        losses.append(Loss(f"place {p.name}", "host", what, seen, True))
+    return losses
 
 
 def _write_arc(
