@@ -30,7 +30,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from pnl.ir import HostRole, Net, TimingKind
+from pnl.ir import HostRole, Net, TimingKind, Transition
 from pnl.runtime.errors import (
     CapacityError,
     HostError,
@@ -110,63 +110,32 @@ class Simulator:
         self._trace = trace
         _check_timings(net)
         if host is None:
-            for t in net.transitions:
-                call = t.guard if t.guard is not None else t.action
-                if call is not None:
-                    kind = "guard" if t.guard is not None else "action"
-                    raise HostError(
-                        f"transition {t.name} has the host {kind} {call}: "
-                        "this model needs a host program",
-                        t.origin,
-                    )
+            _check_no_host_calls(net)
 
         n_p, n_t = len(net.places), len(net.transitions)
         self._names = [p.name for p in net.places]
         self._tnames = [t.name for t in net.transitions]
         self._host_role = [p.host for p in net.places]
-        order = sorted(range(n_t), key=lambda i: (-net.transitions[i].priority, i))
+        self._prio = [t.priority for t in net.transitions]
+        order = sorted(range(n_t), key=lambda i: (-self._prio[i], i))
         rank = [0] * n_t
         for r, i in enumerate(order):
             rank[i] = r
         self._rank = rank
         self._by_rank = order
-        self._prio = [t.priority for t in net.transitions]
         self._guarded = any(t.guard is not None for t in net.transitions)
         self._fast = policy == "order" and not self._guarded
         self._k = Kernels(net, rank)
-        # for each rank, the first rank of the next lower priority level
-        level_end = [n_t] * n_t
-        for r in range(n_t - 2, -1, -1):
-            same = self._prio[order[r]] == self._prio[order[r + 1]]
-            level_end[r] = level_end[r + 1] if same else r + 1
-        self._level_end = level_end
+        self._level_end = _level_ends(self._prio, order)
         self._one_level = len(set(self._prio)) <= 1  # one priority: all candidates tie
         self._m = self._k.m
-        readers: list[set[int]] = [set() for _ in range(n_p)]
-        for t in net.transitions:
-            for p, _ in (*t.pre, *t.read, *t.inhibit):
-                readers[p].add(t.index)
-            for p, _ in t.post:
-                if net.places[p].capacity is not None:
-                    readers[p].add(t.index)
-        self._readers = [tuple(sorted(r)) for r in readers]
-        self._kind = [_KIND_CODE[t.timing.kind] for t in net.transitions]
+        self._readers = _readers(net)
+        self._kind = [_kind_code(t) for t in net.transitions]
         self._delay = [t.timing.delay for t in net.transitions]
         self._mean = [t.timing.mean for t in net.transitions]
         self._low = [t.timing.low for t in net.transitions]
         self._high = [t.timing.high for t in net.transitions]
         self._has_action = [t.action is not None for t in net.transitions]
-        single = [
-            t.action is None
-            and (
-                t.timing.kind is TimingKind.IMMEDIATE
-                or (t.timing.kind is TimingKind.FIXED and t.timing.delay == 0)
-            )
-            for t in net.transitions
-        ]
-        for i, one in enumerate(single):
-            if one:
-                self._kind[i] = _SINGLE
         self._consumed_rec = [self._arc_record(t.pre) for t in net.transitions]
         self._produced_rec = [self._arc_record(t.post) for t in net.transitions]
 
@@ -611,6 +580,54 @@ class Simulator:
 
     def _arc_record(self, arcs: Sequence[tuple[int, int]]) -> dict[str, int]:
         return {self._names[p]: w for p, w in arcs}
+
+
+def _check_no_host_calls(net: Net) -> None:
+    """Raise :class:`HostError` (at the transition) if ``net`` has a guard or an action:
+    a run without a host cannot answer them."""
+    for t in net.transitions:
+        call = t.guard if t.guard is not None else t.action
+        if call is not None:
+            kind = "guard" if t.guard is not None else "action"
+            raise HostError(
+                f"transition {t.name} has the host {kind} {call}: this model needs a host program",
+                t.origin,
+            )
+
+
+def _level_ends(prio: Sequence[int], order: Sequence[int]) -> list[int]:
+    """For each rank of ``order`` (transitions by decreasing priority, then index), the
+    first rank of the next lower priority level (``len(order)`` for the lowest level)."""
+    n_t = len(order)
+    level_end = [n_t] * n_t
+    for r in range(n_t - 2, -1, -1):
+        same = prio[order[r]] == prio[order[r + 1]]
+        level_end[r] = level_end[r + 1] if same else r + 1
+    return level_end
+
+
+def _readers(net: Net) -> list[tuple[int, ...]]:
+    """For each place, the transitions whose enabling depends on its marking (pre, read
+    and inhibitor arcs, and post arcs on a place with a capacity), in index order."""
+    readers: list[set[int]] = [set() for _ in net.places]
+    for t in net.transitions:
+        for p, _ in (*t.pre, *t.read, *t.inhibit):
+            readers[p].add(t.index)
+        for p, _ in t.post:
+            if net.places[p].capacity is not None:
+                readers[p].add(t.index)
+    return [tuple(sorted(r)) for r in readers]
+
+
+def _kind_code(t: Transition) -> int:
+    """How :meth:`Simulator._loop` fires ``t``: ``_SINGLE`` (start and finish at once: no
+    action and zero time), else the code of its timing kind."""
+    zero_time = t.timing.kind is TimingKind.IMMEDIATE or (
+        t.timing.kind is TimingKind.FIXED and t.timing.delay == 0
+    )
+    if t.action is None and zero_time:
+        return _SINGLE
+    return _KIND_CODE[t.timing.kind]
 
 
 def _check_timings(net: Net) -> None:
