@@ -63,11 +63,13 @@ from pnl.compiler.invariants import Invariants, p_semiflows
 from pnl.compiler.ltl import Limits, check_ltl
 from pnl.compiler.predicates import places_of
 from pnl.compiler.reach import Goal, MaxGoal, ReachGoal, search
+from pnl.compiler.reduce import reduce_for_query
 from pnl.compiler.state_equation import INFEASIBLE, max_tokens, may_reach
 from pnl.compiler.statespace import Budget, CompiledNet, Progress, StateSpace, compile_net
 from pnl.compiler.statespace import explore as explore_space
 from pnl.compiler.stubborn_reach import search_reduced
 from pnl.compiler.upper import structural_sum_bound
+from pnl.firing import fire
 from pnl.ir import Net
 from pnl.temporal import (
     All,
@@ -119,8 +121,13 @@ class QueryOptions:
     # exploration decides, or a state space that small, needs no LP
     state_equation_after: int = 20_000
     # EF deadlock / AG not deadlock on the stubborn-set reduced space (pnl.compiler.stubborn)
-    # when no query needs the complete graph
+    # when no query needs the complete graph; E F / A G on the reachability-preserving one
     reduction: bool = True
+    # with `reduction`, on exact nets: each E F / A G / upper-bound query on the net the
+    # structural reductions keep for it (pnl.compiler.reduce.reduce_for_query), when that
+    # removes at least `structural_gain` of the places and transitions
+    structural: bool = True
+    structural_gain: float = 0.1
 
 
 @dataclass
@@ -419,9 +426,11 @@ def _goal_search(
     reduced: bool = False,
 ) -> tuple[StateSpace, bool]:
     """Explore for ``goals`` (on the stubborn-set reduced space if ``reduced``; then they are
-    all reachability goals).  With ``lp``, a small exploration first: what it decides needs
-    no LP; the LP then gets the rest, and the exploration starts again for what the LP
-    leaves open.  Also says whether the LP ran."""
+    all reachability goals).  With ``lp`` or the structural reductions, a small exploration
+    first: what it decides needs neither; the LP then gets the rest, then the structural
+    reductions (each open query on the net reduced for it, :func:`_structural_reduced`),
+    and the exploration starts again for what they leave open.  Also says whether the LP
+    ran."""
 
     def run(gs: Sequence[Goal], b: Budget) -> StateSpace:
         if reduced:
@@ -431,15 +440,19 @@ def _goal_search(
         stats.add(ss.n_states, *(("stubborn-reach",) if reduced else ()))
         return ss
 
-    if not lp:
+    structural = options.reduction and options.structural
+    if not (lp or structural):
         return run(goals, budget), False
     small = min(options.state_equation_after, options.max_states)
     ss = run(goals, replace(budget, max_states=small))
     if ss.complete or all(g.decided for g in goals):
         return ss, False
     _answer_decided(prep, items, ss, reduced)
-    state_equation_pass(prep, items, options.state_equation_timeout, left)
-    _answer_decided(prep, items, ss, reduced)  # bounds the LP's ceiling decides
+    if lp:
+        state_equation_pass(prep, items, options.state_equation_timeout, left)
+        _answer_decided(prep, items, ss, reduced)  # bounds the LP's ceiling decides
+    if structural:
+        _structural_reduced(prep, items, options, left, progress, stats)
     rest = [
         g
         for g in goals
@@ -447,7 +460,7 @@ def _goal_search(
     ]
     if rest and small < options.max_states:
         ss = run(rest, replace(budget, timeout=left()))
-    return ss, True
+    return ss, lp
 
 
 def _answer_decided(
@@ -511,6 +524,65 @@ def _deadlock_reduced(
             it.result = _verdict(prep, it, VIOLATED if it.positive else HOLDS, None, tech)
         else:
             it.result = _unknown(it, found.reason or "exploration incomplete")
+
+
+def _structural_reduced(
+    prep: Prepared,
+    items: list[_Item],
+    options: QueryOptions,
+    left: Callable[[], float | None],
+    progress: Progress | None,
+    stats: QueryStats,
+) -> None:
+    """Answer the open reachability and upper-bound items of an exact net (no timing, no
+    host, no skipped capacity checks) on the net the structural reductions keep for each
+    (:func:`pnl.compiler.reduce.reduce_for_query`), where they remove enough of it; the
+    witness is lifted back to a firing sequence of the original net.  An answer the reduced
+    net leaves ``unknown`` is left to the search on the original net."""
+    a = prep.abstraction
+    if not prep.exact or a.uncapped:
+        return
+    net = a.net
+    size = len(net.places) + len(net.transitions)
+    sub_options = replace(options, structural=False)
+    for it in items:
+        if it.result is not None or it.goal is None:
+            continue
+        if isinstance(it.goal, ReachGoal) and _is_deadlock(it.goal.target):
+            continue
+        red = reduce_for_query(net, it.query)
+        gain = 1 - (len(red.net.places) + len(red.net.transitions)) / max(1, size)
+        if not red.rules or gain < options.structural_gain:
+            continue
+        sub = replace(sub_options, timeout=left())
+        (r,) = check_queries(red.net, [red.translate_query(it.query)], sub, progress, None, stats)
+        if r.status == UNKNOWN:
+            continue
+        stats.add(0, "structural-query")
+        lifted = None if r.witness is None else red.lift(r.witness)
+        it.result = replace(
+            r,
+            id=it.query.id,
+            formula=it.text,
+            witness=lifted,
+            witness_steps=None if lifted is None else step_info(a, _indices(net, lifted)),
+            techniques=(*r.techniques, "STRUCTURAL_REDUCTION"),
+            state=None,
+            end=None if lifted is None else _end(net, lifted),
+        )
+        it.goal = None
+
+
+def _indices(net: Net, names: Sequence[str]) -> list[int]:
+    return [net.transition_index(n) for n in names]
+
+
+def _end(net: Net, steps: Sequence[str]) -> tuple[int, ...]:
+    """The marking ``steps`` (transition names of ``net``) lead to."""
+    m = net.initial_marking()
+    for n in steps:
+        m = fire(net.transitions[net.transition_index(n)], m)
+    return tuple(m)
 
 
 def answer_on_space(

@@ -42,8 +42,11 @@ def test_reachability_witness_is_shortest_and_replays() -> None:
     (r,) = check_queries(net, [q(net, "EF (c == 3 and flag == 1)")])
     assert r.status == "holds" and len(r.witness or []) == 4
     assert list(replay(net, r.witness or [])[-1]) == [3, 0, 1]
-    (r,) = check_queries(net, [q(net, "AG c <= 49")])
+    plain = QueryOptions(structural=False)  # the structural reductions may pre-fire SET
+    (r,) = check_queries(net, [q(net, "AG c <= 49")], plain)
     assert r.status == "violated" and r.witness == ["INC"] * 50
+    (r,) = check_queries(net, [q(net, "AG c <= 49")])
+    assert r.status == "violated" and replay(net, r.witness or [])[-1][0] == 50
     (r,) = check_queries(net, [q(net, "AG c <= 50")])
     assert r.status == "holds" and r.witness is None
 

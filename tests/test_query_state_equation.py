@@ -178,8 +178,11 @@ def test_upper_bound_stops_at_the_lp_bound() -> None:
     q = Query("c", None, "bound", (2,))
     (r,) = check_queries(b.build(), [q], QueryOptions(max_states=1_000))
     assert (r.status, r.value, r.techniques) == ("holds", 4, ("EXPLICIT", "STATE_EQUATION"))
-    (r,) = check_queries(b.build(), [q], QueryOptions(max_states=1_000, state_equation=False))
-    assert r.status == "unknown"
+    no_lp = QueryOptions(max_states=1_000, state_equation=False)
+    assert check_queries(b.build(), [q], replace(no_lp, structural=False))[0].status == "unknown"
+    # the structural reductions drop the pump (D is read by nothing): the rest is finite
+    (r,) = check_queries(b.build(), [q], no_lp)
+    assert (r.status, r.value) == ("holds", 4) and "STRUCTURAL_REDUCTION" in r.techniques
 
 
 def test_the_report_uses_it_when_the_exploration_stops() -> None:
