@@ -4,6 +4,7 @@
     python bench/bench_queries.py --large      # also the large tier (about 2 M states each)
     python bench/bench_queries.py --only Kanban-PT-00005 --exam UpperBounds
     python bench/bench_queries.py --exam UpperBounds --compare   # state equation on and off
+    python bench/bench_queries.py --compare-reductions   # every reduction on, and all off
 
 For each model and examination (ReachabilityCardinality, ReachabilityFireability,
 UpperBounds, CTLCardinality, LTLCardinality; CTL/LTLFireability where present) one fresh
@@ -13,7 +14,11 @@ file) and compares each answer with the contest's (``oracle/*.out``).  The table
 examination: formulas, answered, wrong (must be 0), CANNOT_COMPUTE, how many the state
 equation decided (technique ``STATE_EQUATION``), and the total time of the
 ``check_queries`` calls.  ``--no-state-equation`` turns the LP off (``QueryOptions``);
-``--compare`` runs every file both ways, each in its own subprocess, and prints both rows.
+``--compare`` runs every file both ways, each in its own subprocess, and prints both rows;
+``--compare-reductions`` likewise with every reduction on (the default) and with none
+(``QueryOptions(reduction=False, state_equation=False)``, ``pnlc verify --no-reduction``).
+The columns ``stubborn`` and ``struct`` count the answers found with stubborn sets
+(``STUBBORN_SETS``) and on a structurally reduced net (``STRUCTURAL_REDUCTION``).
 
 Then the shallow-witness case: on Kanban-PT-00005 (2.5 M markings), ``E F`` of the exact
 marking of a state found at depth 10, answered on the fly, against the full exploration of
@@ -48,7 +53,9 @@ EXAMS = [
 LARGE = {"Kanban-PT-00005", "Railroad-PT-010", "SharedMemory-PT-000010"}
 
 
-def one(model: str, exam: str, timeout: float | None, lp: bool = True) -> dict[str, object]:
+def one(
+    model: str, exam: str, timeout: float | None, lp: bool = True, reduction: bool = True
+) -> dict[str, object]:
     """Answer one property file (run in a subprocess)."""
     from pnl.compiler.mcc_oracle import oracle_path, read_oracle
     from pnl.compiler.mcc_xml import read_labelled_properties
@@ -60,7 +67,7 @@ def one(model: str, exam: str, timeout: float | None, lp: bool = True) -> dict[s
     labelled = read_labelled_properties(d / f"{exam}.xml", net)
     oracle = read_oracle(oracle_path(d, exam))
     t0 = time.monotonic()
-    opts = QueryOptions(timeout=timeout, state_equation=lp)
+    opts = QueryOptions(timeout=timeout, state_equation=lp, reduction=reduction)
     results = check_queries(net, [q for _, q in labelled], opts)
     seconds = time.monotonic() - t0
     wrong: list[str] = []
@@ -78,6 +85,8 @@ def one(model: str, exam: str, timeout: float | None, lp: bool = True) -> dict[s
         "wrong": wrong,
         "seconds": seconds,
         "lp": sum("STATE_EQUATION" in r.techniques for r in results),
+        "stubborn": sum("STUBBORN_SETS" in r.techniques for r in results),
+        "struct": sum("STRUCTURAL_REDUCTION" in r.techniques for r in results),
         "reasons": sorted({r.reason or "" for r in results if r.status == "unknown"})[:3],
     }
 
@@ -119,16 +128,22 @@ def _run_file(
     timeout: float,
     states: dict[str, str],
     total: dict[str, dict[str, float]],
+    reduction: bool = True,
 ) -> None:
     """Answer one file in a fresh subprocess, print its line, add it to ``total``."""
     cmd = [sys.executable, __file__, "--one", model, exam, "--timeout", str(timeout)]
     if not lp:
         cmd.append("--no-state-equation")
+    if not reduction:
+        cmd.append("--no-reduction")
     t0 = time.monotonic()
     p = subprocess.run(cmd, capture_output=True, text=True)
     wall = time.monotonic() - t0
     key = exam if lp else f"{exam} (no LP)"
-    t = total.setdefault(key, {"files": 0, "n": 0, "ok": 0, "wrong": 0, "cc": 0, "lp": 0, "s": 0})
+    if not reduction:
+        key = f"{exam} (no reduction)"
+    zero = {"files": 0, "n": 0, "ok": 0, "wrong": 0, "cc": 0, "lp": 0, "sb": 0, "st": 0, "s": 0}
+    t = total.setdefault(key, dict(zero))
     t["files"] += 1
     if p.returncode != 0:
         print(f"{model:38s} {key:32s} FAILED: {p.stderr.strip()[-300:]}", flush=True)
@@ -141,6 +156,8 @@ def _run_file(
     t["wrong"] += len(wrong)
     t["cc"] += unk
     t["lp"] += int(r["lp"])
+    t["sb"] += int(r["stubborn"])
+    t["st"] += int(r["struct"])
     t["s"] += float(r["seconds"])
     note = f"  unknown: {r['reasons']}" if unk else ""
     print(
@@ -164,11 +181,18 @@ def main() -> int:
         "--no-state-equation", action="store_true", help="QueryOptions(state_equation=False)"
     )
     ap.add_argument("--compare", action="store_true", help="run each file with the LP and without")
+    ap.add_argument(
+        "--compare-reductions",
+        action="store_true",
+        help="every reduction, then none",
+    )
+    ap.add_argument("--no-reduction", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--shallow-only", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--one", nargs=2, metavar=("MODEL", "EXAM"), help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.one:
-        print(json.dumps(one(args.one[0], args.one[1], args.timeout, not args.no_state_equation)))
+        lp, red = not args.no_state_equation, not args.no_reduction
+        print(json.dumps(one(args.one[0], args.one[1], args.timeout, lp, red)))
         return 0
     if args.shallow_only:
         print(json.dumps(shallow()))
@@ -181,25 +205,29 @@ def main() -> int:
     elif not args.large:
         models = [m for m in models if m not in LARGE]
     exams = [args.exam] if args.exam else EXAMS
-    modes = [True, False] if args.compare else [not args.no_state_equation]
+    modes = [(True, True), (False, True)] if args.compare else [(not args.no_state_equation, True)]
+    if args.compare_reductions:
+        modes = [(True, True), (False, False)]
     total: dict[str, dict[str, float]] = {}
     for model in models:
         for exam in exams:
             if not (MCC / model / f"{exam}.xml").is_file():
                 continue
-            for lp in modes:
-                _run_file(model, exam, lp, args.timeout, states, total)
+            for lp, red in modes:
+                _run_file(model, exam, lp, args.timeout, states, total, red)
     print()
     print(
         f"{'examination':32s} {'files':>5s} {'formulas':>8s} {'answered':>9s} "
-        f"{'wrong':>5s} {'CANNOT_COMPUTE':>14s} {'by LP':>5s} {'seconds':>8s}"
+        f"{'wrong':>5s} {'CANNOT_COMPUTE':>14s} {'by LP':>5s} {'stubborn':>8s} {'struct':>6s} "
+        f"{'seconds':>8s}"
     )
     for key, t in total.items():
         answered = int(t["ok"] + t["wrong"])
         share = 100 * answered / max(1, t["n"])
         print(
             f"{key:32s} {int(t['files']):5d} {int(t['n']):8d} {answered:5d} ({share:3.0f}%)"
-            f" {int(t['wrong']):5d} {int(t['cc']):14d} {int(t['lp']):5d} {t['s']:8.1f}"
+            f" {int(t['wrong']):5d} {int(t['cc']):14d} {int(t['lp']):5d} {int(t['sb']):8d}"
+            f" {int(t['st']):6d} {t['s']:8.1f}"
         )
     if not args.no_shallow and (MCC / "Kanban-PT-00005").is_dir():
         p = subprocess.run(

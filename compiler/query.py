@@ -384,6 +384,7 @@ def check_queries(
             )
             for it in mine:
                 if it.result is None:
+                    assert rs is not None
                     it.result = _answer_goal(prep, it, rs, reduced=True)
             lp = lp and not lp_ran
             goals = [it.goal for it in items if it.goal is not None and it.result is None]
@@ -424,7 +425,7 @@ def _goal_search(
     lp: bool,
     stats: QueryStats,
     reduced: bool = False,
-) -> tuple[StateSpace, bool]:
+) -> tuple[StateSpace | None, bool]:
     """Explore for ``goals`` (on the stubborn-set reduced space if ``reduced``; then they are
     all reachability goals).  With ``lp`` or the structural reductions, a small exploration
     first: what it decides needs neither; the LP then gets the rest, then the structural
@@ -432,25 +433,29 @@ def _goal_search(
     and the exploration starts again for what they leave open.  Also says whether the LP
     ran."""
 
-    def run(gs: Sequence[Goal], b: Budget) -> StateSpace:
-        if reduced:
+    def run(gs: Sequence[Goal], b: Budget, reduce: bool = reduced) -> StateSpace:
+        if reduce:
             ss = search_reduced(prep.compiled, gs, b, progress)
         else:
             ss = search(prep.compiled, gs, b, progress)
-        stats.add(ss.n_states, *(("stubborn-reach",) if reduced else ()))
+        stats.add(ss.n_states, *(("stubborn-reach",) if reduce else ()))
         return ss
 
     structural = options.reduction and options.structural
-    if not (lp or structural):
+    if not (lp or structural or reduced):
         return run(goals, budget), False
     small = min(options.state_equation_after, options.max_states)
-    ss = run(goals, replace(budget, max_states=small))
-    if ss.complete or all(g.decided for g in goals):
-        return ss, False
-    _answer_decided(prep, items, ss, reduced)
+    ss: StateSpace | None = None
+    if small > 0:
+        # the first look is plain: a space this small costs less than its stubborn sets
+        ss = run(goals, replace(budget, max_states=small), reduce=False)
+        if ss.complete or all(g.decided for g in goals):
+            return ss, False
+        _answer_decided(prep, items, ss)
     if lp:
         state_equation_pass(prep, items, options.state_equation_timeout, left)
-        _answer_decided(prep, items, ss, reduced)  # bounds the LP's ceiling decides
+        if ss is not None:
+            _answer_decided(prep, items, ss)  # bounds the LP's ceiling decides
     if structural:
         _structural_reduced(prep, items, options, left, progress, stats)
     rest = [
@@ -458,9 +463,9 @@ def _goal_search(
         for g in goals
         if not g.decided and any(it.goal is g and it.result is None for it in items)
     ]
-    if rest and small < options.max_states:
+    if rest and (small < options.max_states or reduced):  # reduced: another search
         ss = run(rest, replace(budget, timeout=left()))
-    return ss, lp
+    return ss, lp  # None: everything was answered without exploring
 
 
 def _answer_decided(
@@ -528,7 +533,7 @@ def _deadlock_reduced(
 
 def _structural_reduced(
     prep: Prepared,
-    items: list[_Item],
+    items: Sequence[_Item],
     options: QueryOptions,
     left: Callable[[], float | None],
     progress: Progress | None,

@@ -42,8 +42,11 @@ from pnl.temporal import All, Atom, Exists, Finally, Globally, Query
 
 # the LP first (after=0), or after an exploration of a few markings, which decides some
 # queries, before the LP and a second exploration decide the rest
-ON = QueryOptions(max_states=20_000, state_equation_timeout=5.0, state_equation_after=0)
-OFF = QueryOptions(max_states=20_000, state_equation=False)
+# the LP alone, on and off (the other reductions change which shortest witness is found)
+ON = QueryOptions(
+    max_states=20_000, state_equation_timeout=5.0, state_equation_after=0, reduction=False
+)
+OFF = QueryOptions(max_states=20_000, state_equation=False, reduction=False)
 
 
 def with_hosts(net: Net, rnd: random.Random) -> Net:
