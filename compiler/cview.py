@@ -32,7 +32,7 @@ from pnl.compiler.c_fire import FEW_INLINE_DEPENDENTS, CFiring, code_weight, fir
 from pnl.compiler.c_reserved import safe_hook, safe_prefix
 from pnl.compiler.c_text import c_double, c_ident, c_string, comment_text, where
 from pnl.diagnostics import Diagnostics
-from pnl.ir import HostRole, Net, Timing, TimingKind
+from pnl.ir import HostCall, HostRole, Net, Place, Timing, TimingKind, Transition
 from pnl.span import Span
 
 DEFAULT_TOKEN_BITS = 16
@@ -97,12 +97,10 @@ def default_prefix(net_name: str) -> str:
 
 @dataclass(frozen=True, slots=True)
 class CPlace:
+    """A place as the templates name it (its numbers are in the tables of :class:`CView`)."""
+
     index: int
-    name: str  # qualified
     enum: str  # PREFIX_PLACE_X
-    initial: int
-    capacity: int  # 0 = unlimited (the table value)
-    host: str  # "none" | "in" | "out"
     comment: str
     c_name: str  # the qualified name as a C string literal
 
@@ -115,14 +113,13 @@ class CHostArg:
 
 @dataclass(frozen=True, slots=True)
 class CTransition:
+    """A transition as the templates name it and call its hooks (its timing is in the
+    tables of :class:`CView`)."""
+
     index: int
     name: str
     enum: str
     rank: int
-    delay: int
-    mean: str  # C double literal
-    low: int
-    high: int
     guard: str | None  # hook field name
     guard_args: tuple[CHostArg, ...]
     action: str | None
@@ -518,6 +515,260 @@ def _firing_code(
     )
 
 
+_HOST_CODES = {"none": 0, "in": 1, "out": 2}
+_KIND_CODES = {"IMMEDIATE": 0, "FIXED": 1, "EXPONENTIAL": 2, "UNIFORM": 3}
+
+
+def _checked_prefix(net: Net, prefix: str | None, diags: Diagnostics) -> str:
+    """``prefix``, or the net's default one; raises when it is no usable C identifier."""
+    pfx = prefix if prefix is not None else safe_prefix(default_prefix(net.name))
+    if not _IDENT.match(pfx) or pfx in _C_KEYWORDS:
+        diags.error(net.origin, f"the C prefix {pfx!r} is not a valid C identifier")
+        diags.raise_if_errors()
+    if pfx.startswith("_"):
+        diags.error(net.origin, f"the C prefix {pfx!r} starts with '_' (reserved in C)")
+        diags.raise_if_errors()
+    return pfx
+
+
+def _check_initial(net: Net, token_type: str, token_max: int, diags: Diagnostics) -> None:
+    """Report every initial marking above ``token_max`` (the largest ``token_type``)."""
+    for p in net.places:
+        if p.initial > token_max:
+            diags.error(p.origin, f"initial marking {p.initial} of {p.name} exceeds {token_type}")
+
+
+def _weight_type(net: Net) -> str:
+    """The smallest unsigned type holding every arc weight (at least ``uint8_t``)."""
+    arcs = (a for t in net.transitions for a in (t.pre, t.post, t.inhibit, t.read))
+    return uint_type(max([1, *(w for kind in arcs for _, w in kind)]))
+
+
+def _c_places(net: Net, upper: str) -> tuple[CPlace, ...]:
+    """The places with unique enum names ``<UPPER>_PLACE_<NAME>`` and their comments."""
+    pids = _unique([p.name for p in net.places], set())
+    return tuple(
+        CPlace(p.index, f"{upper}_PLACE_{pids[p.index]}", _place_comment(p), c_string(p.name))
+        for p in net.places
+    )
+
+
+def _place_comment(p: Place) -> str:
+    """``name (where), capacity N, host R`` (the last two when they apply)."""
+    return comment_text(
+        f"{p.name} ({where(p.origin)})"
+        + (f", capacity {p.capacity}" if p.capacity is not None else "")
+        + ("" if p.host is HostRole.NONE else f", host {p.host.value}")
+    )
+
+
+@dataclass(slots=True)
+class _HookUse:
+    """The first use of a hook: its role and parameter types, and every transition calling it."""
+
+    role: str
+    params: tuple[str, ...]
+    users: list[str]
+    first: Span
+
+
+class _Hooks:
+    """The host hooks of a net's guards and actions by C field name, collected as the
+    transitions are read; a hook used in two roles, or with two parameter lists, is an
+    error (reported to ``diags``)."""
+
+    def __init__(self, net: Net, diags: Diagnostics) -> None:
+        self._names = {
+            c_ident(call.name) for t in net.transitions for call in (t.guard, t.action) if call
+        }
+        self._uses: dict[str, _HookUse] = {}
+        self._diags = diags
+
+    def call(
+        self, t: Transition, role: str, call: HostCall | None
+    ) -> tuple[str | None, tuple[CHostArg, ...]]:
+        """The hook field and C arguments of ``t``'s ``role`` (``guard``/``action``) call."""
+        if call is None:
+            return None, ()
+        field = safe_hook(c_ident(call.name), self._names)
+        if not _IDENT.match(field):
+            self._diags.error(t.origin, f"host {role} name {call.name!r} is not a C identifier")
+        args = _host_args(call.args, t.origin, self._diags, f"{role} {call.name}")
+        self._use(field, role, tuple(a.ctype for a in args), t, call.name)
+        return field, args
+
+    def _use(
+        self, field: str, role: str, params: tuple[str, ...], t: Transition, name: str
+    ) -> None:
+        prev = self._uses.get(field)
+        if prev is None:
+            self._uses[field] = _HookUse(role, params, [t.name], t.origin)
+            return
+        if prev.role != role:
+            self._diags.error(
+                t.origin,
+                f"host call {name!r} is used as a {role} here and as a "
+                f"{prev.role} at {prev.first}; C hooks need distinct names",
+            )
+        elif prev.params != params:
+            self._diags.error(
+                t.origin,
+                f"host {role} {name!r} is called with ({', '.join(params)}) here "
+                f"and with ({', '.join(prev.params)}) at {prev.first}",
+            )
+        prev.users.append(t.name)
+
+    def table(self) -> tuple[CHook, ...]:
+        """The hooks by field name."""
+        return tuple(
+            CHook(field, u.role, u.params, tuple(u.users))
+            for field, u in sorted(self._uses.items())
+        )
+
+
+def _check_timing(t: Transition, diags: Diagnostics) -> None:
+    """Report a timing of ``t`` that the C runtime's 32-bit ticks cannot hold."""
+    kind, delay, mean, low, high = _timing_fields(t.timing)
+    if max(delay, high) >= 2**31 or min(delay, low) < 0 or high < low:
+        diags.error(t.origin, f"the timing of {t.name} ({t.timing}) is outside 0 .. 2^31-1")
+    if kind == "EXPONENTIAL" and not (math.isfinite(mean) and mean >= 0):
+        diags.error(t.origin, f"exponential mean {mean} of {t.name} is not finite")
+
+
+def _c_transition(
+    t: Transition, enum: str, rank: int, hooks: _Hooks, diags: Diagnostics
+) -> CTransition:
+    """``t`` as the templates print it; its hook calls are recorded in ``hooks``."""
+    guard, guard_args = hooks.call(t, "guard", t.guard)
+    action, action_args = hooks.call(t, "action", t.action)
+    _check_timing(t, diags)
+    return CTransition(
+        t.index,
+        t.name,
+        enum,
+        rank,
+        guard,
+        guard_args,
+        action,
+        action_args,
+        comment_text(f"{t.name} ({where(t.origin)}): {t.timing}, priority {t.priority}"),
+        c_string(t.name),
+    )
+
+
+def _inflight(net: Net, max_inflight: int | None, diags: Diagnostics) -> int:
+    """The size of the in-flight table: ``max_inflight`` (raises outside 1 .. 65535), by
+    default four a timed transition (at least 1)."""
+    if max_inflight is not None and not 1 <= max_inflight <= 0xFFFF:
+        diags.error(net.origin, f"max_inflight {max_inflight} must be in 1 .. 65535")
+        diags.raise_if_errors()
+    if max_inflight is not None:
+        return max_inflight
+    return max(1, 4 * sum(1 for t in net.transitions if not t.timing.is_immediate))
+
+
+def _checked_levels(net: Net, words: int, diags: Diagnostics) -> tuple[CLevel, ...]:
+    """The summary levels of ``words`` bitmap words; raises beyond the runtime's
+    :data:`MAX_SUMMARY_LEVELS`."""
+    levels = _summary_levels(words)
+    if len(levels) > MAX_SUMMARY_LEVELS:
+        n = len(net.transitions)
+        diags.error(net.origin, f"{n} transitions: more than the C runtime's summary holds")
+        diags.raise_if_errors()
+    return levels
+
+
+def _check_firing_code(net: Net, firing_code: str, diags: Diagnostics) -> None:
+    """Raise unless ``firing_code`` is one of :data:`FIRING_CODES`."""
+    if firing_code not in FIRING_CODES:
+        diags.error(
+            net.origin, f"firing code {firing_code!r} is not one of {', '.join(FIRING_CODES)}"
+        )
+        diags.raise_if_errors()
+
+
+@dataclass(frozen=True, slots=True)
+class _Arcs:
+    """The arc tables printed (only for the table walk) and the longest arc kind's length."""
+
+    tables: tuple[CArcTable, ...]
+    longest: int
+
+
+def _arc_tables(net: Net, straight: bool) -> _Arcs:
+    """The arcs in CSR form: what the firing code consumes and produces (the net change
+    for zero-time transitions), inhibitor and read arcs; printed only when not ``straight``
+    (enabling is counted, c_conds), but all of them size the index type."""
+    csrs = {
+        "pre": _csr([fired_arcs(t)[0] for t in net.transitions]),
+        "post": _csr([fired_arcs(t)[1] for t in net.transitions]),
+        "inhibit": _csr([t.inhibit for t in net.transitions]),
+        "read": _csr([t.read for t in net.transitions]),
+    }
+    tables = tuple(
+        CArcTable(name, c.start, _padded(c.items), _padded(c.weights))
+        for name, c in csrs.items()
+        if name in ("pre", "post") and not straight
+    )
+    return _Arcs(tables, max(len(c.items) for c in csrs.values()))
+
+
+def _lanes(cross: CrossTables, words: int) -> bool:
+    """Whether dense runs move their counts eight at a time: there are chunks, and each
+    byte stays below 0x80 (the zero test of eight counts in a 64-bit word)."""
+    lanes = cross.run_chunk[-1] > 0 and cross.max_conditions <= LANE_MAX
+    # a chunk's eight counts lie inside unmet[] (32 a bitmap word): the C reads them at once
+    assert not lanes or max(cross.chunk_at) + 8 <= 32 * words
+    return lanes
+
+
+def _unmet_len(lanes: bool, words: int, n_transitions: int) -> int:
+    """The length of unmet[]: a count a rank, padded to whole bitmap words under lanes."""
+    return 32 * words if lanes else max(1, n_transitions)
+
+
+def _quantity_type(token_max: int) -> str:
+    """The C type of a place quantity ``m`` or ``m + pending``."""
+    return "uint64_t" if token_max >= 2**31 else "uint32_t"
+
+
+@dataclass(frozen=True, slots=True)
+class _TimingTables:
+    """The timing of each transition by index, as the tables print it."""
+
+    kind: tuple[int, ...]  # _KIND_CODES
+    delay: tuple[int, ...]
+    mean: tuple[str, ...]  # C double literals
+    low: tuple[int, ...]
+    high: tuple[int, ...]
+
+
+def _timing_tables(net: Net) -> _TimingTables:
+    """The timing tables of ``net`` (each padded to at least one entry)."""
+    fields = [_timing_fields(t.timing) for t in net.transitions]
+    return _TimingTables(
+        _padded([_KIND_CODES[f[0]] for f in fields]),
+        _padded([f[1] for f in fields]),
+        tuple(c_double(f[2]) for f in fields) or ("0.0",),
+        _padded([f[3] for f in fields]),
+        _padded([f[4] for f in fields]),
+    )
+
+
+def _any_timing(net: Net, kind: TimingKind) -> bool:
+    return any(t.timing.kind is kind for t in net.transitions)
+
+
+def _may_take_long(t: Transition) -> bool:
+    """Whether a firing of ``t`` may last the calendar's 32 buckets (the heap is needed)."""
+    tm = t.timing
+    return (
+        tm.kind is TimingKind.EXPONENTIAL
+        or (tm.kind is TimingKind.FIXED and tm.delay >= 32)
+        or (tm.kind is TimingKind.UNIFORM and tm.high >= 32)
+    )
+
+
 def build_view(
     net: Net,
     prefix: str | None = None,
@@ -545,206 +796,80 @@ def build_view(
     Raises :class:`~pnl.diagnostics.PnlError` when the net cannot be expressed.
     """
     diags = Diagnostics()
-    pfx = prefix if prefix is not None else safe_prefix(default_prefix(net.name))
-    if not _IDENT.match(pfx) or pfx in _C_KEYWORDS:
-        diags.error(net.origin, f"the C prefix {pfx!r} is not a valid C identifier")
-        diags.raise_if_errors()
-    if pfx.startswith("_"):
-        diags.error(net.origin, f"the C prefix {pfx!r} starts with '_' (reserved in C)")
-        diags.raise_if_errors()
+    pfx = _checked_prefix(net, prefix, diags)
     upper = pfx.upper()
     top, width_source = _widths(net, bounds)
     token_type = uint_type(top)
     token_max = uint_max(token_type)
-    for p in net.places:
-        if p.initial > token_max:
-            diags.error(p.origin, f"initial marking {p.initial} of {p.name} exceeds {token_type}")
-    max_w = 1
-    for t in net.transitions:
-        for arcs in (t.pre, t.post, t.inhibit, t.read):
-            for _, w in arcs:
-                max_w = max(max_w, w)
-    weight_type = uint_type(max_w)
-    if max_w > token_max:
-        weight_type = uint_type(max_w)
-    ptaken: set[str] = set()
-    pids = _unique([p.name for p in net.places], ptaken)
-    places = tuple(
-        CPlace(
-            p.index,
-            p.name,
-            f"{upper}_PLACE_{pids[p.index]}",
-            p.initial,
-            p.capacity if p.capacity is not None else 0,
-            p.host.value,
-            comment_text(
-                f"{p.name} ({where(p.origin)})"
-                + (f", capacity {p.capacity}" if p.capacity is not None else "")
-                + ("" if p.host is HostRole.NONE else f", host {p.host.value}")
-            ),
-            c_string(p.name),
-        )
-        for p in net.places
-    )
+    _check_initial(net, token_type, token_max, diags)
+    places = _c_places(net, upper)
     order = sorted(net.transitions, key=lambda t: (-t.priority, t.index))
     rank = {t.index: r for r, t in enumerate(order)}
-    ttaken: set[str] = set()
-    tids = _unique([t.name for t in net.transitions], ttaken)
-    hooks: dict[str, tuple[str, tuple[str, ...], list[str], Span]] = {}
-    hook_names = {
-        c_ident(call.name) for t in net.transitions for call in (t.guard, t.action) if call
-    }
-    transitions = []
-    for t in net.transitions:
-        kind, delay, mean, low, high = _timing_fields(t.timing)
-        calls: dict[str, tuple[str | None, tuple[CHostArg, ...]]] = {}
-        for role, call in (("guard", t.guard), ("action", t.action)):
-            if call is None:
-                calls[role] = (None, ())
-                continue
-            field = safe_hook(c_ident(call.name), hook_names)
-            if not _IDENT.match(field):
-                diags.error(t.origin, f"host {role} name {call.name!r} is not a C identifier")
-            args = _host_args(call.args, t.origin, diags, f"{role} {call.name}")
-            params = tuple(a.ctype for a in args)
-            if field in hooks:
-                prev_role, prev_params, users, prev_span = hooks[field]
-                if prev_role != role:
-                    diags.error(
-                        t.origin,
-                        f"host call {call.name!r} is used as a {role} here and as a "
-                        f"{prev_role} at {prev_span}; C hooks need distinct names",
-                    )
-                elif prev_params != params:
-                    diags.error(
-                        t.origin,
-                        f"host {role} {call.name!r} is called with ({', '.join(params)}) here "
-                        f"and with ({', '.join(prev_params)}) at {prev_span}",
-                    )
-                users.append(t.name)
-            else:
-                hooks[field] = (role, params, [t.name], t.origin)
-            calls[role] = (field, args)
-        if max(delay, high) >= 2**31 or min(delay, low) < 0 or high < low:
-            diags.error(t.origin, f"the timing of {t.name} ({t.timing}) is outside 0 .. 2^31-1")
-        if kind == "EXPONENTIAL" and not (math.isfinite(mean) and mean >= 0):
-            diags.error(t.origin, f"exponential mean {mean} of {t.name} is not finite")
-        transitions.append(
-            CTransition(
-                t.index,
-                t.name,
-                f"{upper}_TRANS_{tids[t.index]}",
-                rank[t.index],
-                delay,
-                c_double(mean),
-                low,
-                high,
-                calls["guard"][0],
-                calls["guard"][1],
-                calls["action"][0],
-                calls["action"][1],
-                comment_text(f"{t.name} ({where(t.origin)}): {t.timing}, priority {t.priority}"),
-                c_string(t.name),
-            )
-        )
+    hooks = _Hooks(net, diags)
+    tids = _unique([t.name for t in net.transitions], set())
+    transitions = tuple(
+        _c_transition(t, f"{upper}_TRANS_{tids[t.index]}", rank[t.index], hooks, diags)
+        for t in net.transitions
+    )
     diags.raise_if_errors()
-    hook_list = tuple(
-        CHook(field, role, params, tuple(users))
-        for field, (role, params, users, _span) in sorted(hooks.items())
-    )
-    timed = [t for t in net.transitions if not t.timing.is_immediate]
-    if max_inflight is not None and not 1 <= max_inflight <= 0xFFFF:
-        diags.error(net.origin, f"max_inflight {max_inflight} must be in 1 .. 65535")
-        diags.raise_if_errors()
-    inflight = max_inflight if max_inflight is not None else max(1, 4 * len(timed))
-    nt = len(net.transitions)
-    words = max(1, (nt + 31) // 32)
-    levels = _summary_levels(words)
-    if len(levels) > MAX_SUMMARY_LEVELS:
-        diags.error(net.origin, f"{nt} transitions: more than the C runtime's summary holds")
-        diags.raise_if_errors()
-    any_capacity = any(p.capacity is not None for p in net.places)
-    if firing_code not in FIRING_CODES:
-        diags.error(
-            net.origin, f"firing code {firing_code!r} is not one of {', '.join(FIRING_CODES)}"
-        )
-        diags.raise_if_errors()
+    inflight = _inflight(net, max_inflight, diags)
+    words = max(1, (len(net.transitions) + 31) // 32)
+    levels = _checked_levels(net, words, diags)
+    _check_firing_code(net, firing_code, diags)
     mode, fire = _firing_code(net, firing_code, token_type, token_max, rank, transitions)
-    straight = mode != "tables"
-    csrs = {
-        # what the firing code consumes and produces (the net change for zero-time ones)
-        "pre": _csr([fired_arcs(t)[0] for t in net.transitions]),
-        "post": _csr([fired_arcs(t)[1] for t in net.transitions]),
-        "inhibit": _csr([t.inhibit for t in net.transitions]),
-        "read": _csr([t.read for t in net.transitions]),
-    }
-    arc_tables = tuple(
-        CArcTable(name, c.start, _padded(c.items), _padded(c.weights))
-        for name, c in csrs.items()
-        # only the table walk reads arcs: enabling is counted (c_conds)
-        if name in ("pre", "post") and not straight
-    )
+    arcs = _arc_tables(net, straight=mode != "tables")
     cross = cross_tables(conditions(net, token_max), rank, len(net.places))
-    # eight counts in a 64-bit word: each byte must stay below 0x80 (the zero test)
-    lanes = cross.run_chunk[-1] > 0 and cross.max_conditions <= LANE_MAX
-    # a chunk's eight counts lie inside unmet[] (32 a bitmap word): the C reads them at once
-    assert not lanes or max(cross.chunk_at) + 8 <= 32 * words
-    longest = max(len(c.items) for c in csrs.values())
-    kinds = {"IMMEDIATE": 0, "FIXED": 1, "EXPONENTIAL": 2, "UNIFORM": 3}
+    lanes = _lanes(cross, words)
+    timing = _timing_tables(net)
     return CView(
         net_name=net.name,
         prefix=pfx,
         upper=upper,
-        file_base=file_base if file_base is not None else pfx,
+        file_base=pfx if file_base is None else file_base,
         source=where(net.origin),
         places=places,
-        transitions=tuple(transitions),
-        hooks=hook_list,
-        arc_tables=arc_tables,
+        transitions=transitions,
+        hooks=hooks.table(),
+        arc_tables=arcs.tables,
         cross=cross,
         initial=_padded([p.initial for p in net.places]),
         cap=_padded([p.capacity or 0 for p in net.places]),
         has_cap=_padded([int(p.capacity is not None) for p in net.places]),
-        host=_padded([{"none": 0, "in": 1, "out": 2}[p.host.value] for p in net.places]),
-        rank=_padded([rank[i] for i in range(nt)]),
+        host=_padded([_HOST_CODES[p.host.value] for p in net.places]),
+        rank=_padded([rank[i] for i in range(len(net.transitions))]),
         by_rank=_padded([t.index for t in order]),
         prio_by_rank=_padded([t.priority for t in order]),
-        kind=_padded([kinds[_timing_fields(t.timing)[0]] for t in net.transitions]),
-        delay=_padded([t.delay for t in transitions]),
-        mean=tuple(t.mean for t in transitions) or ("0.0",),
-        low=_padded([t.low for t in transitions]),
-        high=_padded([t.high for t in transitions]),
+        kind=timing.kind,
+        delay=timing.delay,
+        mean=timing.mean,
+        low=timing.low,
+        high=timing.high,
         token_type=token_type,
         token_max=token_max,
         token_bits_source=width_source,
-        weight_type=weight_type,
+        weight_type=_weight_type(net),
         place_ix_type=uint_type(max(len(net.places) - 1, 0)),
-        trans_ix_type=uint_type(max(nt, 1)),
-        arc_ix_type=uint_type(max(longest, 1)),
+        trans_ix_type=uint_type(max(len(net.transitions), 1)),
+        arc_ix_type=uint_type(max(arcs.longest, 1)),
         grp_ix_type=uint_type(max(cross.n_groups, 1)),
         run_ix_type=uint_type(max(cross.n_runs, 1)),
         rank_ent_ix_type=uint_type(max(len(cross.run_rank), 1)),
         word_ix_type=uint_type(max(words - 1, 1)),
         ent_ix_type=uint_type(max(len(cross.ent), 1)),
         thr_type=uint_type(max(cross.grp_k)),
-        quantity_type="uint64_t" if token_max >= 2**31 else "uint32_t",
+        quantity_type=_quantity_type(token_max),
         unmet_type=uint_type(cross.max_conditions),
         lanes=lanes,
-        unmet_len=32 * words if lanes else max(1, nt),
+        unmet_len=_unmet_len(lanes, words, len(net.transitions)),
         chunk_ix_type=uint_type(max(len(cross.chunk_at), 1)),
         chunk_at_type=uint_type(max(cross.chunk_at)),
         max_inflight=inflight,
         bitmap_words=words,
         summary_levels=levels,
-        any_capacity=any_capacity,
-        any_exponential=any(t.timing.kind is TimingKind.EXPONENTIAL for t in timed),
-        any_uniform=any(t.timing.kind is TimingKind.UNIFORM for t in timed),
-        any_long=any(
-            t.timing.kind is TimingKind.EXPONENTIAL
-            or (t.timing.kind is TimingKind.FIXED and t.timing.delay >= 32)
-            or (t.timing.kind is TimingKind.UNIFORM and t.timing.high >= 32)
-            for t in timed
-        ),
+        any_capacity=any(p.capacity is not None for p in net.places),
+        any_exponential=_any_timing(net, TimingKind.EXPONENTIAL),
+        any_uniform=_any_timing(net, TimingKind.UNIFORM),
+        any_long=any(map(_may_take_long, net.transitions)),
         any_guard=any(t.guard is not None for t in net.transitions),
         any_action=any(t.action is not None for t in net.transitions),
         firing_mode=mode,
