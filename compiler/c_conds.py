@@ -60,7 +60,7 @@ come first (``run_split``), then those walked one count at a time.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from pnl.ir import Net, Transition
 
@@ -183,6 +183,28 @@ def cross_tables(
     conds: Sequence[tuple[Cond, ...] | None], rank: Mapping[int, int], n_places: int
 ) -> CrossTables:
     """The tables of ``conds`` (by transition index) with transitions named by ``rank``."""
+    groups = _groups(conds, rank)
+    by_seg: dict[int, list[tuple[int, int, bool]]] = {}
+    for key in sorted(groups):
+        by_seg.setdefault(key[0], []).append(key)
+    layout = _Layout()
+    for seg in range(2 * n_places):
+        for key in by_seg.get(seg, ()):
+            _, k, below = key
+            layout.group(k, below, *groups[key])
+        layout.grp_start.append(len(layout.grp_k))
+    unmet0 = [0] * len(conds)
+    for ti, cs in enumerate(conds):
+        if cs is None:
+            unmet0[rank[ti]] = 1
+    return layout.tables(unmet0, max((len(cs) for cs in conds if cs), default=1))
+
+
+def _groups(
+    conds: Sequence[tuple[Cond, ...] | None], rank: Mapping[int, int]
+) -> dict[tuple[int, int, bool], tuple[list[int], list[int]]]:
+    """The groups of conditions, keyed by (segment, threshold, below): the ranks of the
+    transitions of two or more conditions (counted) and of one (direct), in index order."""
     groups: dict[tuple[int, int, bool], tuple[list[int], list[int]]] = {}
     for ti, cs in enumerate(conds):
         if not cs:
@@ -190,82 +212,101 @@ def cross_tables(
         for c in cs:
             counted, direct = groups.setdefault((c.seg, c.k, c.below), ([], []))
             (direct if len(cs) == 1 else counted).append(rank[ti])
-    grp_start = [0]
-    grp_k: list[int] = []
-    grp_below: list[int] = []
-    ent_start = [0]
-    ent_direct: list[int] = []
-    ent: list[int] = []
-    grp_ndirect: list[int] = []
-    run_start = [0]
-    run_word: list[int] = []
-    run_mask: list[int] = []
-    run_direct: list[int] = []
-    run_ent = [0]
-    run_rank: list[int] = []
-    run_split: list[int] = []
-    run_chunk = [0]
-    chunk_at: list[int] = []
-    chunk_lanes: list[int] = []
-    keys = sorted(groups)
-    i = 0
-    for seg in range(2 * n_places):
-        while i < len(keys) and keys[i][0] == seg:
-            _, k, below = keys[i]
-            counted, direct = groups[keys[i]]
-            grp_k.append(k)
-            grp_below.append(int(below))
-            words = sorted({r >> 5 for r in counted + direct})
-            if len(counted) + len(direct) >= DENSE_PER_RUN * len(words):
-                grp_ndirect.append(len(direct))
-                mine = {w: sorted(r for r in counted if r >> 5 == w) for w in words}
-                chunks = {w: sorted({r & ~7 for r in mine[w]}) for w in words}
-                lane = [w for w in words if mine[w] and len(mine[w]) >= LANE_MIN * len(chunks[w])]
-                run_split.append(len(run_word) + len(lane))  # the runs by chunks come first
-                for w in lane + [w for w in words if w not in lane]:
-                    run_word.append(w)
-                    run_mask.append(sum(1 << (r & 31) for r in counted + direct if r >> 5 == w))
-                    run_direct.append(sum(1 << (r & 31) for r in direct if r >> 5 == w))
-                    run_rank.extend(mine[w])
-                    run_ent.append(len(run_rank))
-                    for at in chunks[w] if w in lane else ():
-                        chunk_at.append(at)
-                        chunk_lanes.append(sum(1 << 8 * (r & 7) for r in mine[w] if r & ~7 == at))
-                    run_chunk.append(len(chunk_at))
-            else:
-                grp_ndirect.append(0)
-                run_split.append(len(run_word))
-                ent.extend(sorted(counted))
-                ent_direct.append(len(ent))
-                ent.extend(sorted(direct))
-            if len(ent_direct) < len(grp_k):  # a dense group: no sparse entries
-                ent_direct.append(len(ent))
-            ent_start.append(len(ent))
-            run_start.append(len(run_word))
-            i += 1
-        grp_start.append(len(grp_k))
-    unmet0 = [0] * len(conds)
-    for ti, cs in enumerate(conds):
-        if cs is None:
-            unmet0[rank[ti]] = 1
-    return CrossTables(
-        tuple(grp_start),
-        tuple(grp_k) or (0,),
-        tuple(grp_below) or (0,),
-        tuple(ent_start),
-        tuple(ent_direct) or (0,),
-        tuple(ent) or (0,),
-        tuple(grp_ndirect) or (0,),
-        tuple(run_start),
-        tuple(run_word) or (0,),
-        tuple(run_mask) or (0,),
-        tuple(run_direct) or (0,),
-        tuple(run_ent),
-        tuple(run_rank) or (0,),
-        tuple(run_split) or (0,),
-        tuple(run_chunk),
-        tuple(chunk_at) or (0,),
-        tuple(chunk_lanes) or (0,),
-        tuple(unmet0) or (0,),
-        max((len(cs) for cs in conds if cs), default=1),
-    )
+    return groups
+
+
+def _pad(xs: list[int]) -> tuple[int, ...]:
+    return tuple(xs) or (0,)
+
+
+def _bits(ranks: Sequence[int], word: int) -> int:
+    """The mask of the ``ranks`` that lie in bitmap word ``word``."""
+    return sum(1 << (r & 31) for r in ranks if r >> 5 == word)
+
+
+@dataclass(slots=True)
+class _Layout:
+    """The lists of :class:`CrossTables` as they are filled, one group after the other
+    (segment by segment; the caller closes each segment in ``grp_start``)."""
+
+    grp_start: list[int] = field(default_factory=lambda: [0])
+    grp_k: list[int] = field(default_factory=list)
+    grp_below: list[int] = field(default_factory=list)
+    ent_start: list[int] = field(default_factory=lambda: [0])
+    ent_direct: list[int] = field(default_factory=list)
+    ent: list[int] = field(default_factory=list)
+    grp_ndirect: list[int] = field(default_factory=list)
+    run_start: list[int] = field(default_factory=lambda: [0])
+    run_word: list[int] = field(default_factory=list)
+    run_mask: list[int] = field(default_factory=list)
+    run_direct: list[int] = field(default_factory=list)
+    run_ent: list[int] = field(default_factory=lambda: [0])
+    run_rank: list[int] = field(default_factory=list)
+    run_split: list[int] = field(default_factory=list)
+    run_chunk: list[int] = field(default_factory=lambda: [0])
+    chunk_at: list[int] = field(default_factory=list)
+    chunk_lanes: list[int] = field(default_factory=list)
+
+    def group(self, k: int, below: bool, counted: list[int], direct: list[int]) -> None:
+        """Add the group of threshold ``k`` with these ranks: dense (by runs) when it has
+        at least :data:`DENSE_PER_RUN` transitions a bitmap word it touches, else sparse."""
+        self.grp_k.append(k)
+        self.grp_below.append(int(below))
+        words = sorted({r >> 5 for r in counted + direct})
+        if len(counted) + len(direct) >= DENSE_PER_RUN * len(words):
+            self._dense(counted, direct, words)
+            self.ent_direct.append(len(self.ent))  # no sparse entries
+        else:
+            self._sparse(counted, direct)
+        self.ent_start.append(len(self.ent))
+        self.run_start.append(len(self.run_word))
+
+    def _sparse(self, counted: list[int], direct: list[int]) -> None:
+        self.grp_ndirect.append(0)
+        self.run_split.append(len(self.run_word))
+        self.ent.extend(sorted(counted))
+        self.ent_direct.append(len(self.ent))
+        self.ent.extend(sorted(direct))
+
+    def _dense(self, counted: list[int], direct: list[int], words: list[int]) -> None:
+        """One run a word; the runs of at least :data:`LANE_MIN` counted transitions a
+        chunk they touch come first, with their chunks."""
+        self.grp_ndirect.append(len(direct))
+        mine = {w: sorted(r for r in counted if r >> 5 == w) for w in words}
+        chunks = {w: sorted({r & ~7 for r in mine[w]}) for w in words}
+        lane = [w for w in words if mine[w] and len(mine[w]) >= LANE_MIN * len(chunks[w])]
+        self.run_split.append(len(self.run_word) + len(lane))
+        for w in lane + [w for w in words if w not in lane]:
+            self.run_word.append(w)
+            self.run_mask.append(_bits(counted + direct, w))
+            self.run_direct.append(_bits(direct, w))
+            self.run_rank.extend(mine[w])
+            self.run_ent.append(len(self.run_rank))
+            for at in chunks[w] if w in lane else ():
+                self.chunk_at.append(at)
+                self.chunk_lanes.append(sum(1 << 8 * (r & 7) for r in mine[w] if r & ~7 == at))
+            self.run_chunk.append(len(self.chunk_at))
+
+    def tables(self, unmet0: list[int], max_conditions: int) -> CrossTables:
+        """The finished tables (the lists of entries padded to one)."""
+        return CrossTables(
+            tuple(self.grp_start),
+            _pad(self.grp_k),
+            _pad(self.grp_below),
+            tuple(self.ent_start),
+            _pad(self.ent_direct),
+            _pad(self.ent),
+            _pad(self.grp_ndirect),
+            tuple(self.run_start),
+            _pad(self.run_word),
+            _pad(self.run_mask),
+            _pad(self.run_direct),
+            tuple(self.run_ent),
+            _pad(self.run_rank),
+            _pad(self.run_split),
+            tuple(self.run_chunk),
+            _pad(self.chunk_at),
+            _pad(self.chunk_lanes),
+            _pad(unmet0),
+            max_conditions,
+        )
