@@ -25,10 +25,10 @@ still a proof, but the absence of one within the budget proves nothing (``comple
 from __future__ import annotations
 
 import time
-from collections.abc import Collection
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
-from pnl.ir import Net
+from pnl.ir import Net, Transition
 
 OMEGA = -1
 
@@ -50,136 +50,183 @@ class Coverability:
     reason: str | None = None
 
 
+@dataclass(frozen=True, slots=True)
+class _Step:
+    """A transition as the search fires it on markings with :data:`OMEGA` entries."""
+
+    need: tuple[tuple[int, int], ...]  # (place, tokens): pre and read arcs, the largest weight
+    inhibit: tuple[tuple[int, int], ...]  # (place, weight): enabled while m[p] < weight
+    caps: tuple[tuple[int, int], ...]  # (place, limit): enabled while m[p] <= limit
+    delta: tuple[int, ...]  # the change of every place
+
+    def enabled(self, m: tuple[int, ...]) -> bool:
+        """Whether the step may fire at ``m`` (omega covers any need, defeats any limit)."""
+        return (
+            all(m[p] == OMEGA or m[p] >= w for p, w in self.need)
+            and not any(m[p] == OMEGA or m[p] >= w for p, w in self.inhibit)
+            and not any(m[p] == OMEGA or m[p] > lim for p, lim in self.caps)
+        )
+
+    def fire(self, m: tuple[int, ...]) -> list[int]:
+        """The marking after firing at ``m`` (omega stays omega)."""
+        return [v if v == OMEGA else v + d for v, d in zip(m, self.delta, strict=True)]
+
+
+def _steps(net: Net, uncapped: Collection[int]) -> list[_Step]:
+    """The transitions of ``net`` as steps; those in ``uncapped`` ignore capacities."""
+    return [_step(net, t, t.index not in uncapped) for t in net.transitions]
+
+
+def _step(net: Net, t: Transition, capped: bool) -> _Step:
+    caps: list[tuple[int, int]] = []
+    if capped:
+        pre = dict(t.pre)
+        for p, w in t.post:
+            c = net.places[p].capacity
+            if c is not None:
+                caps.append((p, c + pre.get(p, 0) - w))
+    need: dict[int, int] = {}
+    for p, w in (*t.pre, *t.read):
+        need[p] = max(need.get(p, 0), w)
+    delta = [0] * len(net.places)
+    for p, w in t.pre:
+        delta[p] -= w
+    for p, w in t.post:
+        delta[p] += w
+    return _Step(tuple(need.items()), t.inhibit, tuple(caps), tuple(delta))
+
+
+def _increase(old: Sequence[int], new: Sequence[int]) -> list[int]:
+    """The places where ``new`` exceeds ``old`` when ``new`` covers ``old`` (every place
+    at least as large, omega only where ``new`` has it), else none."""
+    covers = all(
+        o == OMEGA and v == OMEGA or o != OMEGA and (v == OMEGA or v >= o)
+        for o, v in zip(old, new, strict=True)
+    )
+    if not covers:
+        return []
+    return [
+        p
+        for p, (o, v) in enumerate(zip(old, new, strict=True))
+        if o != OMEGA and (v == OMEGA or v > o)
+    ]
+
+
+class _Search:
+    """The breadth-first coverability tree: markings by node, each node's parent and the
+    transition leading there; the unbounded places found and the first pump."""
+
+    def __init__(self, net: Net, uncapped: Collection[int]) -> None:
+        inhibited = {p for t in net.transitions for p, _ in t.inhibit}
+        capped = {p.index for p in net.places if p.capacity is not None}
+        self.blocked = inhibited | capped  # an increase there repeats nothing
+        self.accelerate = not self.blocked
+        self.steps = _steps(net, uncapped)
+        m0 = net.initial_marking()
+        self.nodes: list[tuple[int, ...]] = [m0]
+        self.parent = [-1]
+        self.via = [-1]
+        self.seen = {m0: 0}
+        self.unbounded: set[int] = set()
+        self.pump: Pump | None = None
+
+    def path(self, i: int) -> list[int]:
+        """The transitions from the root to node ``i``."""
+        out: list[int] = []
+        while self.parent[i] >= 0:
+            out.append(self.via[i])
+            i = self.parent[i]
+        out.reverse()
+        return out
+
+    def expand(self, head: int) -> None:
+        """Add the successors of node ``head`` not seen before (after acceleration)."""
+        m = self.nodes[head]
+        for ti, step in enumerate(self.steps):
+            if not step.enabled(m):
+                continue
+            new = step.fire(m)
+            self._pumps(head, ti, m, new)
+            key = tuple(new)
+            if key in self.seen:
+                continue
+            self.seen[key] = len(self.nodes)
+            self.nodes.append(key)
+            self.parent.append(head)
+            self.via.append(ti)
+
+    def _pumps(self, head: int, ti: int, m: tuple[int, ...], new: list[int]) -> None:
+        """Look for covered ancestors of ``new`` (the successor of node ``head`` by ``ti``)
+        on the parent chain of ``head``, head included: their increases are unbounded
+        (kept as the pump when it is the first and ``m`` has no omega) and, when the net
+        allows it, accelerated to omega in ``new``."""
+        a = head
+        while a >= 0:
+            up = _increase(self.nodes[a], new)
+            if up and not any(p in self.blocked for p in up):
+                if self.pump is None and OMEGA not in m:
+                    prefix = self.path(a)
+                    cycle = self.path(head)[len(prefix) :] + [ti]
+                    self.pump = Pump(prefix, cycle, frozenset(up))
+                self.unbounded.update(up)
+                if self.accelerate:
+                    for p in up:
+                        new[p] = OMEGA
+            a = self.parent[a]
+
+    def bounds(self, n_places: int) -> dict[int, int]:
+        """The largest value of every place neither unbounded nor omega in some node."""
+        bounds: dict[int, int] = {}
+        for p in range(n_places):
+            if p in self.unbounded:
+                continue
+            vals = [nd[p] for nd in self.nodes]
+            if OMEGA not in vals:
+                bounds[p] = max(vals)
+        return bounds
+
+
 def coverability(
     net: Net,
     uncapped: Collection[int] = (),
     max_nodes: int = 200_000,
     timeout: float = 10.0,
 ) -> Coverability:
-    """Search for unboundedness proofs (see the module doc)."""
+    """Search for unboundedness proofs (see the module doc).
+
+    The transitions in ``uncapped`` ignore the capacities of their output places.  The
+    search stops after ``max_nodes`` nodes or ``timeout`` seconds (``complete`` False and
+    the ``reason``), and, when the net allows no acceleration, at the first pump.
+    """
     t0 = time.monotonic()
-    n_p = len(net.places)
-    inhibited = {p for t in net.transitions for p, _ in t.inhibit}
-    capped = {p.index for p in net.places if p.capacity is not None}
-    blocked = inhibited | capped
-    accelerate = not blocked
-    trans: list[
-        tuple[
-            tuple[tuple[int, int], ...],
-            tuple[tuple[int, int], ...],
-            tuple[tuple[int, int], ...],
-            tuple[int, ...],
-        ]
-    ] = []
-    for t in net.transitions:
-        caps: list[tuple[int, int]] = []
-        if t.index not in uncapped:
-            pre = dict(t.pre)
-            for p, w in t.post:
-                c = net.places[p].capacity
-                if c is not None:
-                    caps.append((p, c + pre.get(p, 0) - w))
-        need: dict[int, int] = {}
-        for p, w in (*t.pre, *t.read):
-            need[p] = max(need.get(p, 0), w)
-        delta = [0] * n_p
-        for p, w in t.pre:
-            delta[p] -= w
-        for p, w in t.post:
-            delta[p] += w
-        trans.append((tuple(need.items()), t.inhibit, tuple(caps), tuple(delta)))
-
-    m0 = net.initial_marking()
-    nodes: list[tuple[int, ...]] = [m0]
-    parent = [-1]
-    via = [-1]
-    seen = {m0: 0}
-    unbounded: set[int] = set()
-    pump: Pump | None = None
-    head = 0
-
-    def path(i: int) -> list[int]:
-        out: list[int] = []
-        while parent[i] >= 0:
-            out.append(via[i])
-            i = parent[i]
-        out.reverse()
-        return out
-
+    search = _Search(net, uncapped)
     complete = True
     reason = None
-    while head < len(nodes):
-        if len(nodes) > max_nodes or time.monotonic() - t0 > timeout:
+    head = 0
+    while head < len(search.nodes):
+        if len(search.nodes) > max_nodes or time.monotonic() - t0 > timeout:
             complete = False
             reason = (
                 f"coverability budget of {max_nodes} nodes reached"
-                if len(nodes) > max_nodes
+                if len(search.nodes) > max_nodes
                 else f"coverability timeout after {timeout:g} s"
             )
             break
-        m = nodes[head]
-        for ti, (t_need, t_inh, t_caps, t_delta) in enumerate(trans):
-            if any(m[p] != OMEGA and m[p] < w for p, w in t_need):
-                continue
-            if any(m[p] == OMEGA or m[p] >= w for p, w in t_inh):
-                continue
-            if any(m[p] == OMEGA or m[p] > lim for p, lim in t_caps):
-                continue
-            new = [v if v == OMEGA else v + d for v, d in zip(m, t_delta, strict=True)]
-            # look for a covered ancestor (the parent chain of `head`, head included)
-            a = head
-            anc_parent = head
-            while a >= 0:
-                old = nodes[a]
-                if all(
-                    o == OMEGA and v == OMEGA or o != OMEGA and (v == OMEGA or v >= o)
-                    for o, v in zip(old, new, strict=True)
-                ) and any(
-                    o != OMEGA and (v == OMEGA or v > o) for o, v in zip(old, new, strict=True)
-                ):
-                    up = [
-                        p
-                        for p in range(n_p)
-                        if old[p] != OMEGA and (new[p] == OMEGA or new[p] > old[p])
-                    ]
-                    if not any(p in blocked for p in up):
-                        if pump is None and OMEGA not in m:
-                            prefix = path(a)
-                            cycle = path(anc_parent)[len(prefix) :] + [ti]
-                            pump = Pump(prefix, cycle, frozenset(up))
-                        unbounded.update(up)
-                        if accelerate:
-                            for p in up:
-                                new[p] = OMEGA
-                a = parent[a]
-            key = tuple(new)
-            if key in seen:
-                continue
-            seen[key] = len(nodes)
-            nodes.append(key)
-            parent.append(head)
-            via.append(ti)
+        search.expand(head)
         head += 1
-        if not accelerate and unbounded:
+        if not search.accelerate and search.unbounded:
             # one proof is enough when no acceleration is possible
             complete = False
             reason = "inhibitor arcs or capacities: no acceleration, stopped at the first pump"
             break
-    bounds: dict[int, int] = {}
-    for p in range(n_p):
-        if p in unbounded:
-            continue
-        vals = [nd[p] for nd in nodes]
-        if OMEGA not in vals:
-            bounds[p] = max(vals)
-    if not accelerate and complete:
+    if not search.accelerate and complete:
         # the search saturated without a pump: this *is* the full state space, finite
         reason = None
     return Coverability(
         complete=complete,
-        unbounded=frozenset(unbounded),
-        bounds=bounds,
-        pump=pump,
-        nodes=len(nodes),
+        unbounded=frozenset(search.unbounded),
+        bounds=search.bounds(len(net.places)),
+        pump=search.pump,
+        nodes=len(search.nodes),
         reason=reason,
     )
