@@ -45,7 +45,7 @@ import enum
 from dataclasses import dataclass
 
 from pnl.build import NetBuilder
-from pnl.ir import Arcs, HostRole, Net
+from pnl.ir import Arcs, HostRole, Net, Place, Transition
 
 
 class StepKind(enum.Enum):
@@ -105,110 +105,68 @@ def abstract(
     ``observed`` names the model places that properties or queries read; ``None`` (the
     default) observes every place, so no place is left untracked.
     """
-    b = NetBuilder(model.name, model.origin)
-    for p in model.places:
-        b.place(p.name, p.initial, p.capacity, p.host, p.origin)
-    kinds: list[StepKind] = []
-    source: list[int] = []
-    uncapped: set[int] = set()
-    guarded: set[int] = set()
-    reasons: list[str] = []
-    names = model.place_names
     all_places = frozenset(range(len(model.places)))
     untracked = untracked_places(model, all_places if observed is None else observed)
-
-    def arcs(a: Arcs) -> dict[str, int]:
-        return {names[p]: w for p, w in a if p not in untracked}
-
-    timed = [t for t in model.transitions if not t.timing.is_immediate]
-    n_timed = _count(len(timed), "timed transition")
-    if timed and not untimed:
-        reasons.append(f"{n_timed} split into start and finish, their durations forgotten")
-    elif timed:
-        reasons.append(f"{n_timed} read as atomic (--untimed)")
-    if len({t.priority for t in model.transitions}) > 1:
-        reasons.append("priorities are ignored (every enabled transition may fire)")
-    if any(t.guard is not None for t in model.transitions):
-        reasons.append("host guards are read as 'may be true or false'")
-
-    fed_by_timed = set() if untimed else {p for t in timed for p, _ in t.post}
-    room_of: dict[int, str] = {}
-    for p in model.places:
-        if p.capacity is not None and p.index in fed_by_timed:
-            room_of[p.index] = f"{p.name}:room"
-            b.place(room_of[p.index], max(0, p.capacity - p.initial))
-
-    def with_room(
-        pre: dict[str, int], post: dict[str, int], t_pre: Arcs, t_post: Arcs
-    ) -> tuple[dict[str, int], dict[str, int]]:
-        """Add the ``P:room`` arcs of a step that changes ``m[P] + pending[P]`` by
-        ``t_post(P) - t_pre(P)``.  The firing rule checks a capacity only when the
-        transition outputs to the place, which is the only case with a positive change."""
-        pre, post = dict(pre), dict(post)
-        for p, room in room_of.items():
-            delta = sum(w for q, w in t_post if q == p) - sum(w for q, w in t_pre if q == p)
-            if delta > 0:
-                pre[room] = delta
-            elif delta < 0:
-                post[room] = -delta
-        return pre, post
-
+    steps = _Steps(model, untimed, untracked)
     for t in model.transitions:
         if t.timing.is_immediate or untimed:
-            pre, post = with_room(arcs(t.pre), arcs(t.post), t.pre, t.post)
-            ix = b.transition(t.name, pre, post, arcs(t.inhibit), arcs(t.read), origin=t.origin)
-            kinds.append(StepKind.FIRE)
-            source.append(t.index)
-            if t.guard is not None:
-                guarded.add(ix)
-            continue
-        busy = f"{t.name}:busy"
-        b.place(busy)
-        pre, post = with_room(arcs(t.pre), {busy: 1}, t.pre, t.post)
-        ix = b.transition(
-            f"{t.name}:start", pre, post, arcs(t.inhibit), arcs(t.read), origin=t.origin
-        )
-        kinds.append(StepKind.START)
-        source.append(t.index)
-        if t.guard is not None:
-            guarded.add(ix)
-        ix2 = b.transition(f"{t.name}:finish", {busy: 1}, arcs(t.post), origin=t.origin)
-        kinds.append(StepKind.FINISH)
-        source.append(t.index)
-        uncapped.add(ix2)
-
-    host_places: set[int] = set()
+            steps.fire(t)
+        else:
+            steps.start_finish(t)
     fills: list[str] = []
     drains: list[str] = []
     for p in model.places:
         if p.host is HostRole.INPUT:
-            host_places.add(p.index)
-            consumed = any(any(q == p.index for q, _ in t.pre) for t in model.transitions)
-            limit: int | None = p.capacity
-            if limit is None and not consumed:
-                ws = [
-                    w for t in model.transitions for q, w in (*t.inhibit, *t.read) if q == p.index
-                ]
-                limit = max(ws, default=1)
-            inhibit = {p.name: limit} if limit is not None else {}
-            fill_pre = {room_of[p.index]: 1} if p.index in room_of else {}
-            ix = b.transition(
-                f"host:fill:{p.name}", pre=fill_pre, post={p.name: 1}, inhibit=inhibit
-            )
-            kinds.append(StepKind.FILL)
-            source.append(p.index)
-            uncapped.add(ix)
-            fills.append(p.name)
-        elif p.host is HostRole.OUTPUT:
-            host_places.add(p.index)
-            if p.index in untracked:
-                continue
-            drain_post = {room_of[p.index]: 1} if p.index in room_of else {}
-            b.transition(f"host:drain:{p.name}", pre={p.name: 1}, post=drain_post)
-            kinds.append(StepKind.DRAIN)
-            source.append(p.index)
-            drains.append(p.name)
+            fills.append(steps.fill(p))
+        elif p.host is HostRole.OUTPUT and p.index not in untracked:
+            drains.append(steps.drain(p))
+    reasons = _reasons(model, untimed, fills, drains)
+    net = steps.b.build()
+    return Abstraction(
+        model=model,
+        net=net,
+        kinds=tuple(steps.kinds),
+        source=tuple(steps.source),
+        uncapped=frozenset(steps.uncapped),
+        guarded=frozenset(steps.guarded),
+        exact=not reasons,
+        inexact_reasons=tuple(reasons),
+        host_places=frozenset(p.index for p in model.places if p.host is not HostRole.NONE),
+        untracked=untracked,
+        rooms=tuple((p, net.place_names.index(r)) for p, r in steps.room_of.items()),
+    )
 
+
+def _reasons(model: Net, untimed: bool, fills: list[str], drains: list[str]) -> list[str]:
+    """Why the abstraction is not exact, given the host places filled and drained by name
+    (the untimed semantics itself ignores timing and priorities)."""
+    reasons = _model_reasons(model, untimed) + _host_reasons(fills, drains)
+    if untimed:
+        reasons = [r for r in reasons if "atomic" not in r and "priorities" not in r]
+    return reasons
+
+
+def _model_reasons(model: Net, untimed: bool) -> list[str]:
+    """Why the abstraction of the net's own transitions is not exact."""
+    reasons: list[str] = []
+    n_timed = sum(1 for t in model.transitions if not t.timing.is_immediate)
+    if n_timed and not untimed:
+        reasons.append(
+            f"{_count(n_timed, 'timed transition')} split into start and finish, "
+            "their durations forgotten"
+        )
+    elif n_timed:
+        reasons.append(f"{_count(n_timed, 'timed transition')} read as atomic (--untimed)")
+    if len({t.priority for t in model.transitions}) > 1:
+        reasons.append("priorities are ignored (every enabled transition may fire)")
+    if any(t.guard is not None for t in model.transitions):
+        reasons.append("host guards are read as 'may be true or false'")
+    return reasons
+
+
+def _host_reasons(fills: list[str], drains: list[str]) -> list[str]:
+    """The host moves the abstraction adds (by place name)."""
+    reasons: list[str] = []
     if fills:
         reasons.append(
             f"the host may put tokens into {_names('host input place', fills)} at any time"
@@ -217,22 +175,108 @@ def abstract(
         reasons.append(
             f"the host may take tokens from {_names('host output place', drains)} at any time"
         )
-    net = b.build()
-    if untimed:  # the untimed semantics itself ignores timing and priorities
-        reasons = [r for r in reasons if "atomic" not in r and "priorities" not in r]
-    return Abstraction(
-        model=model,
-        net=net,
-        kinds=tuple(kinds),
-        source=tuple(source),
-        uncapped=frozenset(uncapped),
-        guarded=frozenset(guarded),
-        exact=not reasons,
-        inexact_reasons=tuple(reasons),
-        host_places=frozenset(host_places),
-        untracked=untracked,
-        rooms=tuple((p, net.place_names.index(r)) for p, r in room_of.items()),
-    )
+    return reasons
+
+
+def _fill_limit(model: Net, p: Place) -> int | None:
+    """How far ``host:fill:P`` may fill host input place ``p``: its capacity; else, when no
+    arc consumes from it, the largest weight that reads or inhibits on it (default 1);
+    else no limit."""
+    if p.capacity is not None:
+        return p.capacity
+    if any(any(q == p.index for q, _ in t.pre) for t in model.transitions):
+        return None
+    ws = [w for t in model.transitions for q, w in (*t.inhibit, *t.read) if q == p.index]
+    return max(ws, default=1)
+
+
+class _Steps:
+    """The abstract net as it is built: the model's places (and the ``P:room`` places of
+    the capped places timed transitions feed) first, then the steps one after the other,
+    each with its kind, its source and whether it skips the capacity check or is guarded."""
+
+    def __init__(self, model: Net, untimed: bool, untracked: frozenset[int]) -> None:
+        self.model = model
+        self.b = NetBuilder(model.name, model.origin)
+        for p in model.places:
+            self.b.place(p.name, p.initial, p.capacity, p.host, p.origin)
+        self.names = model.place_names
+        self.untracked = untracked
+        self.kinds: list[StepKind] = []
+        self.source: list[int] = []
+        self.uncapped: set[int] = set()
+        self.guarded: set[int] = set()
+        timed = [t for t in model.transitions if not t.timing.is_immediate]
+        fed_by_timed = set() if untimed else {p for t in timed for p, _ in t.post}
+        self.room_of: dict[int, str] = {}
+        for p in model.places:
+            if p.capacity is not None and p.index in fed_by_timed:
+                self.room_of[p.index] = f"{p.name}:room"
+                self.b.place(self.room_of[p.index], max(0, p.capacity - p.initial))
+
+    def _arcs(self, a: Arcs) -> dict[str, int]:
+        return {self.names[p]: w for p, w in a if p not in self.untracked}
+
+    def _with_room(
+        self, pre: dict[str, int], post: dict[str, int], t_pre: Arcs, t_post: Arcs
+    ) -> tuple[dict[str, int], dict[str, int]]:
+        """Add the ``P:room`` arcs of a step that changes ``m[P] + pending[P]`` by
+        ``t_post(P) - t_pre(P)``.  The firing rule checks a capacity only when the
+        transition outputs to the place, which is the only case with a positive change."""
+        pre, post = dict(pre), dict(post)
+        for p, room in self.room_of.items():
+            delta = sum(w for q, w in t_post if q == p) - sum(w for q, w in t_pre if q == p)
+            if delta > 0:
+                pre[room] = delta
+            elif delta < 0:
+                post[room] = -delta
+        return pre, post
+
+    def _add(self, ix: int, kind: StepKind, source: int) -> int:
+        self.kinds.append(kind)
+        self.source.append(source)
+        return ix
+
+    def fire(self, t: Transition) -> None:
+        """``t`` as one atomic step ``T``."""
+        pre, post = self._with_room(self._arcs(t.pre), self._arcs(t.post), t.pre, t.post)
+        inhibit, read = self._arcs(t.inhibit), self._arcs(t.read)
+        ix = self.b.transition(t.name, pre, post, inhibit, read, origin=t.origin)
+        self._add(ix, StepKind.FIRE, t.index)
+        if t.guard is not None:
+            self.guarded.add(ix)
+
+    def start_finish(self, t: Transition) -> None:
+        """Timed ``t`` as ``T:start`` (into ``T:busy``) and ``T:finish`` (uncapped)."""
+        busy = f"{t.name}:busy"
+        self.b.place(busy)
+        pre, post = self._with_room(self._arcs(t.pre), {busy: 1}, t.pre, t.post)
+        inhibit, read = self._arcs(t.inhibit), self._arcs(t.read)
+        ix = self.b.transition(f"{t.name}:start", pre, post, inhibit, read, origin=t.origin)
+        self._add(ix, StepKind.START, t.index)
+        if t.guard is not None:
+            self.guarded.add(ix)
+        ix2 = self.b.transition(f"{t.name}:finish", {busy: 1}, self._arcs(t.post), origin=t.origin)
+        self.uncapped.add(self._add(ix2, StepKind.FINISH, t.index))
+
+    def fill(self, p: Place) -> str:
+        """``host:fill:P`` for host input place ``p`` (uncapped: the inhibitor arc of
+        :func:`_fill_limit` bounds it); returns the place's name."""
+        limit = _fill_limit(self.model, p)
+        inhibit = {p.name: limit} if limit is not None else {}
+        fill_pre = {self.room_of[p.index]: 1} if p.index in self.room_of else {}
+        ix = self.b.transition(
+            f"host:fill:{p.name}", pre=fill_pre, post={p.name: 1}, inhibit=inhibit
+        )
+        self.uncapped.add(self._add(ix, StepKind.FILL, p.index))
+        return p.name
+
+    def drain(self, p: Place) -> str:
+        """``host:drain:P`` for host output place ``p``; returns the place's name."""
+        drain_post = {self.room_of[p.index]: 1} if p.index in self.room_of else {}
+        ix = self.b.transition(f"host:drain:{p.name}", pre={p.name: 1}, post=drain_post)
+        self._add(ix, StepKind.DRAIN, p.index)
+        return p.name
 
 
 def _count(n: int, noun: str) -> str:
