@@ -32,7 +32,7 @@ automaton that accepts exactly the infinite words (sequences of markings) satisf
 from __future__ import annotations
 
 import functools
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -426,37 +426,48 @@ def _simulate(a: Buchi) -> Buchi:
 
 def _trim(a: Buchi) -> Buchi:
     """Keep the states reachable from an initial state that can reach an accepting cycle."""
-    n = a.n_states
-    if n == 0:
+    if a.n_states == 0:
         return a
+    preds: list[list[int]] = [[] for _ in range(a.n_states)]
+    for q, rs in enumerate(a.succ):
+        for r in rs:
+            preds[r].append(q)
+    useful = _closure(_accepting_cycles(a), preds, lambda q: True)
+    keep = sorted(_closure({q for q in a.initial if q in useful}, a.succ, useful.__contains__))
+    return _restrict(a, keep)
+
+
+def _accepting_cycles(a: Buchi) -> set[int]:
+    """The states of the strongly connected components that hold a cycle and meet every
+    acceptance set (an accepting run can stay there forever)."""
     labels = _sccs(a.succ)
     members: dict[int, set[int]] = {}
     for q, c in enumerate(labels):
         members.setdefault(c, set()).add(q)
-    good_comp: set[int] = set()
-    for c, qs in members.items():
+    out: set[int] = set()
+    for qs in members.values():
         cyclic = len(qs) > 1 or any(q in a.succ[q] for q in qs)
         if cyclic and all(qs & f for f in a.accepting):
-            good_comp.add(c)
-    useful = {q for q in range(n) if labels[q] in good_comp}
-    preds: list[list[int]] = [[] for _ in range(n)]
-    for q in range(n):
-        for r in a.succ[q]:
-            preds[r].append(q)
-    stack = list(useful)
-    while stack:
-        for p in preds[stack.pop()]:
-            if p not in useful:
-                useful.add(p)
-                stack.append(p)
-    seen = {q for q in a.initial if q in useful}
+            out |= qs
+    return out
+
+
+def _closure(
+    start: set[int], moves: Sequence[Sequence[int]], allowed: Callable[[int], bool]
+) -> set[int]:
+    """``start`` and every state reached from it by ``moves`` through ``allowed`` states."""
+    seen = set(start)
     stack = list(seen)
     while stack:
-        for r in a.succ[stack.pop()]:
-            if r in useful and r not in seen:
+        for r in moves[stack.pop()]:
+            if r not in seen and allowed(r):
                 seen.add(r)
                 stack.append(r)
-    keep = sorted(seen)
+    return seen
+
+
+def _restrict(a: Buchi, keep: Sequence[int]) -> Buchi:
+    """``a`` on the states ``keep`` (sorted), renumbered in that order."""
     new = {q: i for i, q in enumerate(keep)}
     return Buchi(
         a.props,
