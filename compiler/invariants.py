@@ -35,6 +35,23 @@ def _normal(vec: dict[int, int]) -> dict[int, int]:
     return {k: v // g for k, v in vec.items()} if g > 1 else vec
 
 
+# A row of the elimination: its equation part (column -> value), its combination of the
+# variables (variable -> coefficient) and its support (the bit set of those variables).
+_Row = tuple[dict[int, int], dict[int, int], int]
+
+
+class _Deadline:
+    """Raises :class:`TooManySemiflows` once ``timeout`` seconds have passed since it began."""
+
+    def __init__(self, timeout: float) -> None:
+        self.t0 = time.monotonic()
+        self.timeout = timeout
+
+    def check(self) -> None:
+        if time.monotonic() - self.t0 > self.timeout:
+            raise TooManySemiflows(f"timeout after {self.timeout:g} s")
+
+
 def semiflows(
     matrix: Sequence[Sequence[int]], max_rows: int = 4000, timeout: float = 5.0
 ) -> list[dict[int, int]]:
@@ -43,66 +60,80 @@ def semiflows(
     ``matrix`` has one row per variable (place, for P-semiflows) and one column per
     equation.  Raises :class:`TooManySemiflows` past ``max_rows`` or ``timeout`` seconds.
     """
-    t0 = time.monotonic()
-    n = len(matrix)
-    cols = len(matrix[0]) if n else 0
-    # each row: (equation part as dict col->val, combination part as dict var->coef, support)
-    rows: list[tuple[dict[int, int], dict[int, int], int]] = []
-    for i, mrow in enumerate(matrix):
-        rows.append(({j: v for j, v in enumerate(mrow) if v}, {i: 1}, 1 << i))
+    deadline = _Deadline(timeout)
+    cols = len(matrix[0]) if len(matrix) else 0
+    rows: list[_Row] = [
+        ({j: v for j, v in enumerate(mrow) if v}, {i: 1}, 1 << i) for i, mrow in enumerate(matrix)
+    ]
     for j in range(cols):
-        zero = [r for r in rows if j not in r[0]]
-        pos = [r for r in rows if r[0].get(j, 0) > 0]
-        neg = [r for r in rows if r[0].get(j, 0) < 0]
-        new: list[tuple[dict[int, int], dict[int, int], int]] = []
-        for a in pos:
-            for b in neg:
-                sup = a[2] | b[2]
-                if any((r[2] & sup) == r[2] for r in zero):
-                    continue  # not minimal: contains the support of a kept row
-                fa, fb = -b[0][j], a[0][j]
-                g = gcd(fa, fb)
-                fa, fb = fa // g, fb // g
-                eq: dict[int, int] = {}
-                for k, v in a[0].items():
-                    eq[k] = eq.get(k, 0) + fa * v
-                for k, v in b[0].items():
-                    eq[k] = eq.get(k, 0) + fb * v
-                eq = {k: v for k, v in eq.items() if v}
-                comb: dict[int, int] = {}
-                for k, v in a[1].items():
-                    comb[k] = comb.get(k, 0) + fa * v
-                for k, v in b[1].items():
-                    comb[k] = comb.get(k, 0) + fb * v
-                g2 = 0
-                for v in (*eq.values(), *comb.values()):
-                    g2 = gcd(g2, v)
-                if g2 > 1:
-                    eq = {k: v // g2 for k, v in eq.items()}
-                    comb = {k: v // g2 for k, v in comb.items()}
-                new.append((eq, comb, sup))
-                if len(new) % 256 == 0:
-                    if time.monotonic() - t0 > timeout:
-                        raise TooManySemiflows(f"timeout after {timeout:g} s")
-                    if len(new) > 4 * max_rows:
-                        raise TooManySemiflows(f"more than {max_rows} candidate rows")
-            if time.monotonic() - t0 > timeout:
-                raise TooManySemiflows(f"timeout after {timeout:g} s")
-        # minimality among the new rows themselves
-        new.sort(key=lambda r: bin(r[2]).count("1"))
-        kept: list[tuple[dict[int, int], dict[int, int], int]] = []
-        for n_r, r in enumerate(new):
-            if n_r % 256 == 0 and time.monotonic() - t0 > timeout:
-                raise TooManySemiflows(f"timeout after {timeout:g} s")
-            if any((k[2] & r[2]) == k[2] for k in kept):
-                continue
-            kept.append(r)
-        rows = zero + kept
-        if len(rows) > max_rows:
-            raise TooManySemiflows(f"more than {max_rows} candidate rows")
+        rows = _eliminate(rows, j, max_rows, deadline)
     out = [dict(sorted(_normal(r[1]).items())) for r in rows]
     out.sort(key=lambda d: sorted(d.items()))
     return out
+
+
+def _eliminate(rows: list[_Row], j: int, max_rows: int, deadline: _Deadline) -> list[_Row]:
+    """The rows with a zero in column ``j``: those that have one, and the minimal-support
+    combinations of a positive with a negative one."""
+    zero = [r for r in rows if j not in r[0]]
+    pos = [r for r in rows if r[0].get(j, 0) > 0]
+    neg = [r for r in rows if r[0].get(j, 0) < 0]
+    new: list[_Row] = []
+    for a in pos:
+        for b in neg:
+            sup = a[2] | b[2]
+            if any((r[2] & sup) == r[2] for r in zero):
+                continue  # not minimal: contains the support of a kept row
+            new.append(_combine(a, b, j, sup))
+            if len(new) % 256 == 0:
+                deadline.check()
+                if len(new) > 4 * max_rows:
+                    raise TooManySemiflows(f"more than {max_rows} candidate rows")
+        deadline.check()
+    rows = zero + _minimal(new, deadline)
+    if len(rows) > max_rows:
+        raise TooManySemiflows(f"more than {max_rows} candidate rows")
+    return rows
+
+
+def _combine(a: _Row, b: _Row, j: int, sup: int) -> _Row:
+    """The combination of ``a`` (positive in column ``j``) and ``b`` (negative there) that
+    cancels column ``j``, divided by the gcd of all its entries; ``sup`` its support."""
+    fa, fb = -b[0][j], a[0][j]
+    g = gcd(fa, fb)
+    fa, fb = fa // g, fb // g
+    eq = {k: v for k, v in _sum(a[0], fa, b[0], fb).items() if v}
+    comb = _sum(a[1], fa, b[1], fb)
+    g2 = 0
+    for v in (*eq.values(), *comb.values()):
+        g2 = gcd(g2, v)
+    if g2 > 1:
+        eq = {k: v // g2 for k, v in eq.items()}
+        comb = {k: v // g2 for k, v in comb.items()}
+    return eq, comb, sup
+
+
+def _sum(x: dict[int, int], fx: int, y: dict[int, int], fy: int) -> dict[int, int]:
+    """``fx * x + fy * y`` (keys of ``x`` first, then the new ones of ``y``)."""
+    out: dict[int, int] = {}
+    for k, v in x.items():
+        out[k] = out.get(k, 0) + fx * v
+    for k, v in y.items():
+        out[k] = out.get(k, 0) + fy * v
+    return out
+
+
+def _minimal(new: list[_Row], deadline: _Deadline) -> list[_Row]:
+    """The rows of ``new`` whose support contains no other kept row's, smallest first."""
+    new.sort(key=lambda r: bin(r[2]).count("1"))
+    kept: list[_Row] = []
+    for n_r, r in enumerate(new):
+        if n_r % 256 == 0:
+            deadline.check()
+        if any((k[2] & r[2]) == k[2] for k in kept):
+            continue
+        kept.append(r)
+    return kept
 
 
 @dataclass(frozen=True)
