@@ -216,9 +216,13 @@ def hook_reserved(name: str) -> bool:
 def safe_prefix(prefix: str) -> str:
     """``prefix``, or ``prefix`` with ``_net`` appended while it is reserved.
 
-    >>> safe_prefix("size"), safe_prefix("robot")
-    ('size_net', 'robot')
+    A prefix starting with ``_`` (reserved to the implementation) gets ``net`` in front.
+
+    >>> safe_prefix("size"), safe_prefix("robot"), safe_prefix("_tmp_x")
+    ('size_net', 'robot', 'net_tmp_x')
     """
+    if prefix.startswith("_"):
+        prefix = "net" + prefix
     while prefix_reserved(prefix):
         prefix += "_net"
     return prefix

@@ -116,3 +116,11 @@ def test_an_explicit_prefix_that_clashes_is_refused(prefix: str) -> None:
 def test_the_default_prefix_steps_aside() -> None:
     files = generate_c(_net("Uint32").build())
     assert "uint32_net.h" in files and "typedef struct uint32_net {" in files["uint32_net.h"]
+
+
+def test_a_net_named_like_a_path_gets_a_prefix() -> None:
+    """A PNML net's name may be a file path (``/tmp/cc2-net.lola`` in the corpus): its
+    default prefix starts with ``_``, which is reserved; the generator must step aside, not
+    loop."""
+    files = generate_c(_net("/tmp/cc2-net.lola").build())
+    assert any(f.startswith("net_tmp_cc2") for f in files)
