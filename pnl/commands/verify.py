@@ -24,14 +24,23 @@ import json
 import math
 import sys
 import time
+from collections.abc import Sequence
 from typing import Any
 
 from pnl.commands.load import load_model
 from pnl.commands.replay_input import replay_steps
+from pnl.compiler.invariants import semiflow_text
 from pnl.compiler.mcc_xml import read_properties
 from pnl.compiler.pnml_read import read_pnml_ids
 from pnl.compiler.query import QueryOptions, QueryResult, check_queries
+from pnl.compiler.statespace import Progress
 from pnl.compiler.verify import Options, Report, UnknownStep, Verdict, replay, verify
+from pnl.compiler.verify_verdict import (
+    DeadTransitionsDetail,
+    LivenessDetail,
+    ReversibilityDetail,
+    UnboundedDetail,
+)
 from pnl.diagnostics import Diagnostic, PnlError
 from pnl.exitcodes import Exit
 from pnl.formula import parse_query, property_query
@@ -134,32 +143,8 @@ def run(args: argparse.Namespace) -> int:
         raise _usage("--max-memory must be >= 1 and --max-edges >= 0")
     net = load_model(args.model, args.net)
     if args.replay is not None:
-        steps = replay_steps(args.replay, args.property)
-        try:
-            seen = replay(net, steps, untimed=args.untimed)
-        except UnknownStep as e:
-            sys.stderr.write(f"{args.model}: replay failed: {e}\n")
-            return Exit.ERROR
-        except ValueError as e:
-            sys.stderr.write(f"{args.model}: replay failed: {e}\n")
-            return Exit.VIOLATED
-        for i, m in enumerate(seen):
-            label = "initial" if i == 0 else steps[i - 1]
-            print(f"{i:4d} {label:30s} {net.marking_text(m)}")
-        return Exit.OK
-    progress = None
-    if not args.no_progress and sys.stderr.isatty():
-        last = [0.0]
-
-        def progress(states: int, frontier: int, depth: int) -> None:
-            now = time.monotonic()
-            if now - last[0] > 0.5:
-                last[0] = now
-                sys.stderr.write(
-                    f"\r  {states:>12,} states  frontier {frontier:>10,}  depth {depth:>5}"
-                )
-                sys.stderr.flush()
-
+        return _replay(args, net)
+    progress = _progress(args)
     if args.query or args.queries or args.format == "mcc":
         if args.deadlock_only or args.safety_only:
             raise _usage(
@@ -167,21 +152,7 @@ def run(args: argparse.Namespace) -> int:
                 "--format mcc"
             )
         return _run_queries(args, net, progress)
-    if args.deadlock_only and args.safety_only:
-        raise _usage("--deadlock-only and --safety-only exclude each other")
-    if args.safety_only and args.no_reduction:
-        raise _usage("--safety-only needs the reductions (drop --no-reduction)")
-    opts = Options(
-        max_states=args.max_states,
-        timeout=args.timeout,
-        untimed=args.untimed,
-        liveness=not args.no_liveness,
-        max_stored_edges=Options.max_stored_edges if args.max_edges is None else args.max_edges,
-        max_bytes=args.max_memory * 1_000_000,
-        reduction=not args.no_reduction,
-        deadlock_only=args.deadlock_only,
-        safety_only=args.safety_only,
-    )
+    opts = _options(args)
     try:
         report = verify(net, opts, progress)
     except MemoryError:
@@ -194,16 +165,75 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(render(report))
     if args.witness_html:
-        from pnl.compiler.animate import write_witness_page
-
-        try:
-            shown = write_witness_page(report, args.witness_html)
-        except OSError as err:
-            raise _usage(f"cannot write {args.witness_html}: {err.strerror}") from None
-        note = f"witness of {shown}: {args.witness_html}" if shown else "no witness, no page"
-        sys.stderr.write(f"pnlc verify: --witness-html: {note}\n")
+        _witness_page(report, args.witness_html)
     code: int = report.exit_code()
     return code
+
+
+def _replay(args: argparse.Namespace, net: Net) -> int:
+    """``--replay``: print the markings along the witness, or why it fails."""
+    steps = replay_steps(args.replay, args.property)
+    try:
+        seen = replay(net, steps, untimed=args.untimed)
+    except UnknownStep as e:
+        sys.stderr.write(f"{args.model}: replay failed: {e}\n")
+        return Exit.ERROR
+    except ValueError as e:
+        sys.stderr.write(f"{args.model}: replay failed: {e}\n")
+        return Exit.VIOLATED
+    for i, m in enumerate(seen):
+        label = "initial" if i == 0 else steps[i - 1]
+        print(f"{i:4d} {label:30s} {net.marking_text(m)}")
+    return Exit.OK
+
+
+def _progress(args: argparse.Namespace) -> Progress | None:
+    """A progress line on a terminal's standard error (at most two a second)."""
+    if args.no_progress or not sys.stderr.isatty():
+        return None
+    last = [0.0]
+
+    def progress(states: int, frontier: int, depth: int) -> None:
+        now = time.monotonic()
+        if now - last[0] > 0.5:
+            last[0] = now
+            sys.stderr.write(
+                f"\r  {states:>12,} states  frontier {frontier:>10,}  depth {depth:>5}"
+            )
+            sys.stderr.flush()
+
+    return progress
+
+
+def _options(args: argparse.Namespace) -> Options:
+    """The report's options from the command line."""
+    if args.deadlock_only and args.safety_only:
+        raise _usage("--deadlock-only and --safety-only exclude each other")
+    if args.safety_only and args.no_reduction:
+        raise _usage("--safety-only needs the reductions (drop --no-reduction)")
+    return Options(
+        max_states=args.max_states,
+        timeout=args.timeout,
+        untimed=args.untimed,
+        liveness=not args.no_liveness,
+        max_stored_edges=Options.max_stored_edges if args.max_edges is None else args.max_edges,
+        max_bytes=args.max_memory * 1_000_000,
+        reduction=not args.no_reduction,
+        deadlock_only=args.deadlock_only,
+        safety_only=args.safety_only,
+    )
+
+
+def _witness_page(report: Report, path: str) -> None:
+    """``--witness-html``: the page of the first violated verdict's witness."""
+    from pnl.compiler.animate import write_witness_page
+
+    try:
+        shown = write_witness_page(report, path)
+    except OSError as err:
+        raise _usage(f"cannot write {path}: {err.strerror}") from None
+    note = f"witness of {shown}: {path}" if shown else "no witness, no page"
+    sys.stderr.write(f"pnlc verify: --witness-html: {note}\n")
 
 
 def _queries(args: argparse.Namespace, net: Net) -> list[Query]:
@@ -303,7 +333,7 @@ def _line(name: str, v: Verdict, limit: int = 12) -> list[str]:
     return out
 
 
-def _few(names: list[str], shown: int = 6) -> str:
+def _few(names: Sequence[str], shown: int = 6) -> str:
     """Whole names, the first ``shown`` of them, and how many more: never a name cut."""
     if len(names) <= shown:
         return ", ".join(names)
@@ -312,46 +342,65 @@ def _few(names: list[str], shown: int = 6) -> str:
 
 def render(r: Report) -> str:
     """The human-readable report."""
-    j: dict[str, Any] = r.to_json()
     a = r.abstraction
     lines = [
         f"net {r.model.name}: {len(r.model.places)} places, {len(r.model.transitions)} transitions"
     ]
     if a.inexact_reasons:
         lines.append("  semantics: untimed abstraction: " + "; ".join(a.inexact_reasons))
+    lines += _space_lines(r)
+    lines += _bounded_lines(r)
+    lines += _behaviour_lines(r)
+    lines += _invariant_lines(r)
+    for name, origin, v in r.properties:
+        lines += _line(f"property {name}", v)
+        if origin and not origin.endswith(":0:0"):
+            lines.append(f"  {'':<22} declared at {origin}")
+    return "\n".join(lines)
+
+
+def _space_lines(r: Report) -> list[str]:
+    """The full state space and the reduced ones."""
     if not r.full:
         why = "--deadlock-only" if r.deadlock_only else "answered on reduced spaces"
-        lines.append(f"  state space            not built ({why})")
+        lines = [f"  state space            not built ({why})"]
     elif r.space.complete:
-        lines.append(
+        lines = [
             f"  state space            {r.space.n_states:,} markings, "
             f"{r.space.n_edges:,} edges (complete, {r.space.seconds:.2f} s)"
-        )
+        ]
     else:
-        lines.append(
+        lines = [
             f"  state space            incomplete: {r.space.reason} "
             f"({r.space.n_states:,} markings explored)"
-        )
-    if r.reduced is not None:
-        rs = r.reduced
-        done = "complete" if rs.complete else (rs.reason or "incomplete")
-        used = "deadlocks answered on it" if r.applied else "not decisive"
+        ]
+    if r.reduced is None:
+        return lines
+    rs = r.reduced
+    done = "complete" if rs.complete else (rs.reason or "incomplete")
+    used = "deadlocks answered on it" if r.applied else "not decisive"
+    lines.append(
+        f"  reduced state space    {rs.n_states:,} markings (stubborn sets; {done}; "
+        f"{used}; {rs.seconds:.2f} s)"
+    )
+    if r.stored_elsewhere:
         lines.append(
-            f"  reduced state space    {rs.n_states:,} markings (stubborn sets; {done}; "
-            f"{used}; {rs.seconds:.2f} s)"
+            f"  property spaces        {r.stored_elsewhere:,} markings stored (reductions: "
+            + ", ".join(x for x in r.applied if x != "stubborn-deadlock")
+            + ")"
         )
-        if r.stored_elsewhere:
-            lines.append(
-                f"  property spaces        {r.stored_elsewhere:,} markings stored (reductions: "
-                + ", ".join(x for x in r.applied if x != "stubborn-deadlock")
-                + ")"
-            )
-    lines += _line("bounded", r.bounded)
-    pump = r.bounded.extra.get("pump")
-    if pump:
+    return lines
+
+
+def _bounded_lines(r: Report) -> list[str]:
+    """Boundedness, the pump of an unbounded net, the largest known bound."""
+    lines = _line("bounded", r.bounded)
+    unbounded = r.bounded.detail
+    if isinstance(unbounded, UnboundedDetail) and unbounded.pump is not None:
+        pump = unbounded.pump
         lines.append(
-            f"  {'':<22} unbounded: {_few(pump['places'])}: after "
-            f"[{_few(pump['prefix'], 12)}] the cycle [{_few(pump['cycle'], 12)}] "
+            f"  {'':<22} unbounded: {_few(pump.places)}: after "
+            f"[{_few(pump.prefix, 12)}] the cycle [{_few(pump.cycle, 12)}] "
             "can repeat forever"
         )
     known = {k: v for k, v in r.bounds.items() if v is not None}
@@ -361,32 +410,37 @@ def render(r: Report) -> str:
             f"  {'':<22} largest known bound: {mx}"
             f" ({_few([k for k, v in known.items() if v == mx])})"
         )
-    lines += _line("deadlock free", r.deadlock_free)
+    return lines
+
+
+def _behaviour_lines(r: Report) -> list[str]:
+    """Deadlock freedom, liveness, quasi-liveness, reversibility."""
+    lines = _line("deadlock free", r.deadlock_free)
     lines += _line("live", r.live)
-    not_live = r.live.extra.get("not_live")
-    if not_live:
-        lines.append(f"  {'':<22} not live: {_few(not_live, 12)}")
+    live = r.live.detail
+    if isinstance(live, LivenessDetail) and live.not_live:
+        lines.append(f"  {'':<22} not live: {_few(live.not_live, 12)}")
     lines += _line("quasi-live", r.quasi_live)
-    dead_t = r.quasi_live.extra.get("dead_transitions")
-    if dead_t:
-        lines.append(f"  {'':<22} never fire: {_few(dead_t, 12)}")
+    dead = r.quasi_live.detail
+    if isinstance(dead, DeadTransitionsDetail) and dead.dead_transitions:
+        lines.append(f"  {'':<22} never fire: {_few(dead.dead_transitions, 12)}")
     lines += _line("reversible", r.reversible)
-    if "home_markings" in r.reversible.extra:
-        lines.append(f"  {'':<22} home markings: {r.reversible.extra['home_markings']}")
-    inv = j["invariants"]
-    if inv["p"] is not None:
-        lines.append(
-            f"  P-invariants           {len(inv['p'])}"
-            + (f"  e.g. {inv['p'][0]}" if inv["p"] else "")
-        )
+    home = r.reversible.detail
+    if isinstance(home, ReversibilityDetail):
+        lines.append(f"  {'':<22} home markings: {home.home_markings}")
+    return lines
+
+
+def _invariant_lines(r: Report) -> list[str]:
+    """How many P- and T-semiflows (one P-semiflow shown), or why they are unknown."""
+    inv = r.invariants
+    if inv.p is not None:
+        first = f"  e.g. {semiflow_text(inv.p[0], r.abstraction.net.place_names)}" if inv.p else ""
+        lines = [f"  P-invariants           {len(inv.p)}" + first]
     else:
-        lines.append(f"  P-invariants           unknown ({inv['p_reason']})")
-    if inv["t"] is not None:
-        lines.append(f"  T-invariants           {len(inv['t'])}")
+        lines = [f"  P-invariants           unknown ({inv.p_reason})"]
+    if inv.t is not None:
+        lines.append(f"  T-invariants           {len(inv.t)}")
     else:
-        lines.append(f"  T-invariants           unknown ({inv['t_reason']})")
-    for name, origin, v in r.properties:
-        lines += _line(f"property {name}", v)
-        if origin and not origin.endswith(":0:0"):
-            lines.append(f"  {'':<22} declared at {origin}")
-    return "\n".join(lines)
+        lines.append(f"  T-invariants           unknown ({inv.t_reason})")
+    return lines
