@@ -44,24 +44,32 @@ class Plan:
 
 def plan(ctx: Context) -> Plan:
     o = ctx.options
-    model = ctx.abstraction.model
     only = o.deadlock_only
-    asked = [p for p in model.properties if p.kind is not PropertyKind.DEADLOCK_FREE]
+    asked = [
+        p for p in ctx.abstraction.model.properties if p.kind is not PropertyKind.DEADLOCK_FREE
+    ]
     queries = [property_query(p) for p in asked] if not only else []
     safety = o.safety_only and o.reduction and not only and not needs_graph(ctx.prepared, queries)
     max_states = o.max_states
     if ctx.get(CoverabilityLook).unbounded:
         max_states = min(max_states, UNBOUNDED_MAX_STATES)
-    temporal = any(p.kind in (PropertyKind.CTL, PropertyKind.LTL) for p in model.properties)
-    budget = Budget(
+    full = not ((only or safety) and o.reduction)
+    return Plan(asked, queries, only, safety, full, max_states, _budget(ctx, max_states))
+
+
+def _budget(ctx: Context, max_states: int) -> Budget:
+    """The first exploration's budget: edges kept for liveness and CTL/LTL properties; with
+    ``deadlock_only`` it stops at the first dead marking that is not final."""
+    o = ctx.options
+    only = o.deadlock_only
+    kinds = (PropertyKind.CTL, PropertyKind.LTL)
+    temporal = any(p.kind in kinds for p in ctx.abstraction.model.properties)
+    return Budget(
         max_states=max_states,
         timeout=ctx.left(),
         keep_edges=not only and (o.liveness or temporal),
         max_stored_edges=o.max_stored_edges,
         max_bytes=o.max_bytes,
         rss_base=ctx.rss0,
-        # deadlock freedom only: stop at the first dead marking that is not final
         stop=deadlock_stop(Stubborn(ctx.compiled), ctx.final_rows) if only else None,
     )
-    full = not ((only or safety) and o.reduction)
-    return Plan(asked, queries, only, safety, full, max_states, budget)
