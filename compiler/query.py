@@ -347,7 +347,6 @@ def check_queries(
         lp = False
     goals = [it.goal for it in items if it.goal is not None and it.result is None]
 
-    ss: StateSpace | None = None
     budget = Budget(
         max_states=options.max_states,
         timeout=left(),
@@ -355,42 +354,12 @@ def check_queries(
         max_stored_edges=options.max_stored_edges,
         max_bytes=options.max_bytes,
     )
+    run = _Run(prep, items, options, left, progress, stats)
+    ss: StateSpace | None = None
     if need_graph:
-        ss = explore_space(prep.compiled, budget, progress)
-        stats.add(ss.n_states)
-        dead = np.zeros(ss.n_states, dtype=bool)
-        dead[ss.dead] = True
-        cache: Cache = {}
-        for g in goals:
-            g.feed(ss.view, 0, dead, cache)
-        if lp and not ss.complete:
-            state_equation_pass(prep, items, options.state_equation_timeout, left)
+        ss = _graph_space(run, goals, budget, lp)
     elif goals:
-        if options.reduction and any(isinstance(g, ReachGoal) for g in goals):
-            # the reachability goals on the stubborn-set reduced space, answered on it;
-            # the upper bounds (the reduction does not keep maxima) on the full one
-            mine = [it for it in items if isinstance(it.goal, ReachGoal) and it.result is None]
-            rs, lp_ran = _goal_search(
-                prep,
-                items,
-                [it.goal for it in mine if it.goal],
-                budget,
-                options,
-                left,
-                progress,
-                lp,
-                stats,
-                reduced=True,
-            )
-            for it in mine:
-                if it.result is None:
-                    assert rs is not None
-                    it.result = _answer_goal(prep, it, rs, reduced=True)
-            lp = lp and not lp_ran
-            goals = [it.goal for it in items if it.goal is not None and it.result is None]
-            budget = replace(budget, timeout=left())
-        if goals:
-            ss, _ = _goal_search(prep, items, goals, budget, options, left, progress, lp, stats)
+        ss = _on_the_fly(run, goals, budget, lp)
     checker = _checker(prep, ss, options) if need_graph and ss is not None else None
     out: list[QueryResult] = []
     for it in items:
@@ -408,6 +377,55 @@ def check_queries(
     return out
 
 
+@dataclass
+class _Run:
+    """What one :func:`check_queries` call's stages share."""
+
+    prep: Prepared
+    items: list[_Item]
+    options: QueryOptions
+    left: Callable[[], float | None]
+    progress: Progress | None
+    stats: QueryStats
+
+
+def _graph_space(run: _Run, goals: Sequence[Goal], budget: Budget, lp: bool) -> StateSpace:
+    """The complete graph (CTL and LTL need it), its markings fed to the goals; the LP for
+    what an incomplete one leaves open."""
+    ss = explore_space(run.prep.compiled, budget, run.progress)
+    run.stats.add(ss.n_states)
+    dead = np.zeros(ss.n_states, dtype=bool)
+    dead[ss.dead] = True
+    cache: Cache = {}
+    for g in goals:
+        g.feed(ss.view, 0, dead, cache)
+    if lp and not ss.complete:
+        state_equation_pass(run.prep, run.items, run.options.state_equation_timeout, run.left)
+    return ss
+
+
+def _on_the_fly(run: _Run, goals: Sequence[Goal], budget: Budget, lp: bool) -> StateSpace | None:
+    """The goals searched on the fly: with the reductions, the reachability goals on the
+    stubborn-set reduced space (answered on it here), then the upper bounds (the reduction
+    does not keep maxima) on the full one; returns the space the rest is answered on."""
+    prep, items = run.prep, run.items
+    if run.options.reduction and any(isinstance(g, ReachGoal) for g in goals):
+        mine = [it for it in items if isinstance(it.goal, ReachGoal) and it.result is None]
+        mine_goals = [it.goal for it in mine if it.goal is not None]
+        rs, lp_ran = _goal_search(run, mine_goals, budget, lp, reduced=True)
+        for it in mine:
+            if it.result is None:
+                assert rs is not None
+                it.result = _answer_goal(prep, it, rs, reduced=True)
+        lp = lp and not lp_ran
+        goals = [it.goal for it in items if it.goal is not None and it.result is None]
+        budget = replace(budget, timeout=run.left())
+    if not goals:
+        return None
+    ss, _ = _goal_search(run, goals, budget, lp)
+    return ss
+
+
 def needs_graph(prep: Prepared, queries: Sequence[Query]) -> bool:
     """Whether some of ``queries`` needs the complete reachability graph (CTL beyond
     ``E F``/``A G`` of a state formula, LTL); the others are answered on the fly."""
@@ -415,15 +433,10 @@ def needs_graph(prep: Prepared, queries: Sequence[Query]) -> bool:
 
 
 def _goal_search(
-    prep: Prepared,
-    items: Sequence[_Item],
+    run: _Run,
     goals: Sequence[Goal],
     budget: Budget,
-    options: QueryOptions,
-    left: Callable[[], float | None],
-    progress: Progress | None,
     lp: bool,
-    stats: QueryStats,
     reduced: bool = False,
 ) -> tuple[StateSpace | None, bool]:
     """Explore for ``goals`` (on the stubborn-set reduced space if ``reduced``; then they are
@@ -432,8 +445,10 @@ def _goal_search(
     reductions (each open query on the net reduced for it, :func:`_structural_reduced`),
     and the exploration starts again for what they leave open.  Also says whether the LP
     ran."""
+    prep, items, options, left, stats = run.prep, run.items, run.options, run.left, run.stats
+    progress = run.progress
 
-    def run(gs: Sequence[Goal], b: Budget, reduce: bool = reduced) -> StateSpace:
+    def search_(gs: Sequence[Goal], b: Budget, reduce: bool = reduced) -> StateSpace:
         if reduce:
             ss = search_reduced(prep.compiled, gs, b, progress)
         else:
@@ -443,12 +458,12 @@ def _goal_search(
 
     structural = options.reduction and options.structural
     if not (lp or structural or reduced):
-        return run(goals, budget), False
+        return search_(goals, budget), False
     small = min(options.state_equation_after, options.max_states)
     ss: StateSpace | None = None
     if small > 0:
         # the first look is plain: a space this small costs less than its stubborn sets
-        ss = run(goals, replace(budget, max_states=small), reduce=False)
+        ss = search_(goals, replace(budget, max_states=small), reduce=False)
         if ss.complete or all(g.decided for g in goals):
             return ss, False
         _answer_decided(prep, items, ss)
@@ -464,7 +479,7 @@ def _goal_search(
         if not g.decided and any(it.goal is g and it.result is None for it in items)
     ]
     if rest and (small < options.max_states or reduced):  # reduced: another search
-        ss = run(rest, replace(budget, timeout=left()))
+        ss = search_(rest, replace(budget, timeout=left()))
     return ss, lp  # None: everything was answered without exploring
 
 
