@@ -40,7 +40,7 @@ and, when there is one, the abstract witness as a candidate.  A budget that runs
 >>> q = Query("q1", Exists(Finally(Atom(Compare(((1, 1),), "==", 2)))), "ctl")
 >>> r = check_queries(b.build(), [q, Query("ub", None, "bound", (1,))])
 >>> r[0].status, r[0].witness, r[0].mcc_line()
-('holds', ['T', 'T'], 'FORMULA q1 TRUE TECHNIQUES EXPLICIT ON_THE_FLY STUBBORN_SETS')
+('holds', ['T', 'T'], 'FORMULA q1 TRUE TECHNIQUES EXPLICIT ON_THE_FLY')
 >>> r[1].status, r[1].value, r[1].mcc_line()
 ('holds', 2, 'FORMULA ub 2 TECHNIQUES EXPLICIT STRUCTURAL_BOUNDS')
 """
@@ -413,10 +413,11 @@ def _on_the_fly(run: _Run, goals: Sequence[Goal], budget: Budget, lp: bool) -> S
         mine = [it for it in items if isinstance(it.goal, ReachGoal) and it.result is None]
         mine_goals = [it.goal for it in mine if it.goal is not None]
         rs, lp_ran = _goal_search(run, mine_goals, budget, lp, reduced=True)
+        on_reduced = rs is not None and "stubborn_sets" in rs.stats
         for it in mine:
             if it.result is None:
                 assert rs is not None
-                it.result = _answer_goal(prep, it, rs, reduced=True)
+                it.result = _answer_goal(prep, it, rs, reduced=on_reduced)
         lp = lp and not lp_ran
         goals = [it.goal for it in items if it.goal is not None and it.result is None]
         budget = replace(budget, timeout=run.left())
