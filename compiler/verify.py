@@ -48,6 +48,7 @@ from pnl.compiler.query import (
     step_info,
     step_names,
 )
+from pnl.compiler.replay import UnknownStep, replay
 from pnl.compiler.state_equation import FEASIBLE, max_tokens
 from pnl.compiler.statespace import (
     Budget,
@@ -60,9 +61,8 @@ from pnl.compiler.statespace import (
 )
 from pnl.compiler.stubborn import Stubborn, deadlock_stop, explore_reduced
 from pnl.exitcodes import Exit
-from pnl.firing import fire, is_enabled
 from pnl.formula import property_query
-from pnl.ir import Marking, Net, PropertyKind
+from pnl.ir import Net, PropertyKind
 
 HOLDS, VIOLATED, UNKNOWN = "holds", "violated", "unknown"
 
@@ -686,36 +686,6 @@ def _quasi_holds(a: Abstraction) -> Verdict:
     if a.exact:
         return Verdict(HOLDS)
     return Verdict(UNKNOWN, None, "every transition fires in the abstraction only")
-
-
-class UnknownStep(ValueError):
-    """A witness step that names no transition nor move of the abstraction (an input
-    error, unlike a step that is not enabled)."""
-
-
-def replay(net: Net, steps: Sequence[str], untimed: bool = False) -> list[Marking]:
-    """Check a witness: fire the abstract ``steps`` from the initial marking.
-
-    Steps are transition names (atomic firing), ``T:start`` / ``T:finish`` for timed
-    transitions, ``host:fill:P`` / ``host:drain:P`` for host moves.  Returns the markings of
-    the model's places visited; raises ``ValueError`` at the first step that is not enabled,
-    :class:`UnknownStep` (a ``ValueError``) at the first step that names nothing.
-    """
-    a = abstract(net, untimed=untimed)
-    caps = tuple(p.capacity for p in a.net.places)
-    m = a.net.initial_marking()
-    n = a.n_model_places
-    seen = [m[:n]]
-    index = {t.name: t.index for t in a.net.transitions}
-    for k, name in enumerate(steps):
-        if name not in index:
-            raise UnknownStep(f"step {k + 1}: no such step {name!r}")
-        t = a.net.transitions[index[name]]
-        if not is_enabled(t, m, None if t.index in a.uncapped else caps):
-            raise ValueError(f"step {k + 1}: {name} is not enabled in {a.net.marking_text(m)}")
-        m = fire(t, m)
-        seen.append(m[:n])
-    return seen
 
 
 __all__ = [

@@ -31,6 +31,7 @@ True
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 from pnl.ir import Marking, Net, Transition
 
@@ -114,19 +115,95 @@ def effect(t: Transition, n_places: int) -> tuple[int, ...]:
     return tuple(out)
 
 
+NOT_ENABLED = "not enabled"
+UNKNOWN_STEP = "unknown step"
+
+
+class UnknownStep(ValueError):
+    """A replayed step that names no transition of the net (an input error, unlike a step
+    that is not enabled)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Replay:
+    """What firing a sequence of named steps from the initial marking did.
+
+    ``markings``: the markings visited, initial first, one per step that fired (only the
+    first ``keep`` places of each when :func:`replay_sequence` was asked to).  ``failed``:
+    the 0-based index of the first step that could not fire (``None`` when all did),
+    ``reason`` why (:data:`NOT_ENABLED` or :data:`UNKNOWN_STEP`) and ``detail`` the sentence
+    that says so (``step K: ...``, with the whole marking it was tried in).
+    """
+
+    steps: tuple[str, ...]
+    markings: tuple[Marking, ...]
+    failed: int | None = None
+    reason: str | None = None
+    detail: str = ""
+
+    @property
+    def ok(self) -> bool:
+        """Did every step fire?"""
+        return self.failed is None
+
+    @property
+    def failed_step(self) -> int | None:
+        """The 1-based number of the failing step (``None`` when ok)."""
+        return None if self.failed is None else self.failed + 1
+
+    def checked(self) -> list[Marking]:
+        """The markings visited; raises :class:`UnknownStep` (a ``ValueError``) or
+        ``ValueError`` with :attr:`detail` when a step failed."""
+        if self.reason == UNKNOWN_STEP:
+            raise UnknownStep(self.detail)
+        if self.failed is not None:
+            raise ValueError(self.detail)
+        return list(self.markings)
+
+
+def replay_sequence(
+    net: Net,
+    names: Sequence[str],
+    uncapped: frozenset[int] = frozenset(),
+    keep: int | None = None,
+) -> Replay:
+    """Fire the transitions named ``names`` from the initial marking (atomic rule,
+    capacities respected except by the transitions in ``uncapped``), stopping at the first
+    step that names nothing or is not enabled.  ``keep``: record only the first ``keep``
+    places of each marking (the model's places of an abstraction).
+
+    >>> from pnl.build import NetBuilder
+    >>> b = NetBuilder("n")
+    >>> a, c, t = b.place("A", 1), b.place("B"), b.transition("T", pre={"A": 1}, post={"B": 1})
+    >>> r = replay_sequence(b.build(), ["T", "T"])
+    >>> r.ok, r.failed, r.reason, r.markings
+    (False, 1, 'not enabled', ((1, 0), (0, 1)))
+    >>> r.detail
+    'step 2: T is not enabled in {B: 1}'
+    """
+    caps = capacities(net)
+    index = {t.name: t.index for t in net.transitions}
+    m = net.initial_marking()
+    seen = [m[:keep]]
+    for k, name in enumerate(names):
+        if name not in index:
+            why = f"step {k + 1}: no such step {name!r}"
+            return Replay(tuple(names), tuple(seen), k, UNKNOWN_STEP, why)
+        t = net.transitions[index[name]]
+        if not is_enabled(t, m, None if t.index in uncapped else caps):
+            why = f"step {k + 1}: {name} is not enabled in {net.marking_text(m)}"
+            return Replay(tuple(names), tuple(seen), k, NOT_ENABLED, why)
+        m = fire(t, m)
+        seen.append(m[:keep])
+    return Replay(tuple(names), tuple(seen))
+
+
 def replay(net: Net, names: Sequence[str]) -> list[Marking]:
     """Fire the transitions named ``names`` from the initial marking (atomic rule).
 
-    Returns the markings visited (initial first).  Raises ``ValueError`` naming
-    the first step that is not enabled; this is how witnesses are checked.
+    Returns the markings visited (initial first).  Raises ``ValueError`` naming the first
+    step that is not enabled (:class:`UnknownStep`, a ``ValueError``, at a name that is no
+    transition); this is how witnesses are checked.  :func:`replay_sequence` says the same
+    without raising.
     """
-    caps = capacities(net)
-    m = net.initial_marking()
-    seen = [m]
-    for i, name in enumerate(names):
-        t = net.transition(name)
-        if not is_enabled(t, m, caps):
-            raise ValueError(f"step {i + 1}: {name} is not enabled in {net.marking_text(m)}")
-        m = fire(t, m)
-        seen.append(m)
-    return seen
+    return replay_sequence(net, names).checked()

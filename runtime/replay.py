@@ -1,7 +1,7 @@
 """Replaying witnesses: a list of qualified transition names fired with the atomic rule.
 
 A witness (from ``pnlc verify``, or written by hand) is replayed from the
-initial marking with :func:`pnl.firing.replay` (untimed, atomic firing,
+initial marking with :func:`pnl.firing.replay_sequence` (untimed, atomic firing,
 capacities respected, guards and time ignored).  The result says whether
 every step was enabled, and if not, which step was the first that was not.
 
@@ -32,27 +32,20 @@ from __future__ import annotations
 
 import json
 import re
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pnl.firing import capacities, fire, is_enabled, replay
-from pnl.ir import Marking, Net
+from pnl.firing import Replay, replay_sequence
+from pnl.ir import Net
 from pnl.runtime.errors import SimulationError
 
 _LIST_KEYS = ("witness", "trace", "steps", "path", "transitions", "names", "firings")
 
 
-@dataclass(frozen=True, slots=True)
-class ReplayResult:
-    """``ok``: every step was enabled.  ``markings``: the markings visited (initial first).
-    ``failed_step``: 1-based number of the first step not enabled (``None`` if ok)."""
-
-    names: tuple[str, ...]
-    ok: bool
-    markings: tuple[Marking, ...]
-    failed_step: int | None
-    message: str
+ReplayResult = Replay
+"""What :func:`replay_witness` returns: ``ok``, ``markings`` (the markings visited, initial
+first), ``failed_step`` (1-based number of the first step not enabled, ``None`` if ok) and
+``detail`` (why it failed)."""
 
 
 def parse_witness(text: str, prop: str | None = None) -> list[str]:
@@ -212,9 +205,9 @@ def is_abstract_step(name: str) -> bool:
     return name.endswith((":start", ":finish")) or name.startswith(("host:fill:", "host:drain:"))
 
 
-def replay_witness(net: Net, names: list[str]) -> ReplayResult:
-    """Replay ``names`` with :func:`pnl.firing.replay`.  Unknown names are a
-    :class:`SimulationError`; a non-enabled step is a failed :class:`ReplayResult`."""
+def replay_witness(net: Net, names: list[str]) -> Replay:
+    """Replay ``names`` with :func:`pnl.firing.replay_sequence`.  Unknown names are a
+    :class:`SimulationError`; a non-enabled step is a failed :class:`~pnl.firing.Replay`."""
     known = {t.name for t in net.transitions}
     unknown = [n for n in names if n not in known]
     abstract = [n for n in unknown if is_abstract_step(n)]
@@ -229,26 +222,4 @@ def replay_witness(net: Net, names: list[str]) -> ReplayResult:
             f"witness names transitions that are not in net {net.name}: "
             + ", ".join(dict.fromkeys(unknown))
         )
-    try:
-        seen = replay(net, names)
-    except ValueError as err:
-        # the same rule, step by step, to know which step failed and where
-        caps = capacities(net)
-        m = net.initial_marking()
-        visited = [m]
-        failed = len(names)
-        for i, name in enumerate(names):
-            t = net.transition(name)
-            if not is_enabled(t, m, caps):
-                failed = i + 1
-                break
-            m = fire(t, m)
-            visited.append(m)
-        return ReplayResult(tuple(names), False, tuple(visited), failed, str(err))
-    return ReplayResult(
-        tuple(names),
-        True,
-        tuple(seen),
-        None,
-        f"all {len(names)} steps enabled; final marking {net.marking_text(seen[-1])}",
-    )
+    return replay_sequence(net, names)

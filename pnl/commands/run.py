@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import sys
 from pathlib import Path
 
@@ -24,6 +23,7 @@ from pnl.commands.load import load_model
 from pnl.commands.replay_input import replay_steps
 from pnl.diagnostics import Diagnostic, PnlError
 from pnl.exitcodes import Exit
+from pnl.firing import UNKNOWN_STEP, Replay
 from pnl.ir import Net, evaluate
 from pnl.runtime import (
     DEFAULT_MAX_FIRINGS_PER_INSTANT,
@@ -35,7 +35,7 @@ from pnl.runtime import (
     host_connections,
     replay_witness,
 )
-from pnl.runtime.replay import ReplayResult, is_abstract_step
+from pnl.runtime.replay import is_abstract_step
 from pnl.span import NO_SPAN, Source, Span
 
 DEFAULT_MAX_FIRINGS = 1_000_000
@@ -110,13 +110,23 @@ def run(args: argparse.Namespace) -> int:
         return Exit.ERROR
 
 
+_ABSTRACTION_RULE = "abstraction rule: timed transitions split into start/finish"
+
+
 def _replay(net: Net, args: argparse.Namespace) -> int:
     names = replay_steps(args.replay, args.property)
     known = {t.name for t in net.transitions}
+    note = ""
     if any(n not in known and is_abstract_step(n) for n in names):
         result = _replay_abstract(net, names)
+        note = f" ({_ABSTRACTION_RULE})"
     else:
         result = replay_witness(net, names)
+    if result.ok:
+        message = f"all {len(names)} steps enabled{note}; final marking "
+        message += net.marking_text(result.markings[-1])
+    else:
+        message = result.detail + note
     if args.json:
         print(
             json.dumps(
@@ -125,48 +135,30 @@ def _replay(net: Net, args: argparse.Namespace) -> int:
                     "steps": len(names),
                     "ok": result.ok,
                     "failed_step": result.failed_step,
-                    "message": result.message,
+                    "message": message,
                     "final_marking": dict(zip(net.place_names, result.markings[-1], strict=True)),
                 },
                 indent=2,
             )
         )
     elif result.ok:
-        print(f"replay: net {net.name}: {result.message}")
+        print(f"replay: net {net.name}: {message}")
     else:
-        print(f"replay: net {net.name}: not replayable: {result.message}")
+        print(f"replay: net {net.name}: not replayable: {message}")
     return Exit.OK if result.ok else Exit.VIOLATED
 
 
-def _replay_abstract(net: Net, names: list[str]) -> ReplayResult:
+def _replay_abstract(net: Net, names: list[str]) -> Replay:
     """A witness with ``T:start`` / ``T:finish`` / ``host:`` steps (``pnlc verify`` on a timed
     or hosted model): replayed with the rule of the verifier's untimed abstraction."""
-    from pnl.compiler.verify import UnknownStep
-    from pnl.compiler.verify import replay as abstract_replay
+    from pnl.compiler.replay import replay_abstract
 
-    try:
-        seen = abstract_replay(net, names)
-    except UnknownStep as err:
+    result = replay_abstract(net, names)
+    if result.reason == UNKNOWN_STEP:
         raise SimulationError(
-            f"witness {err}: not a transition nor a step of the abstraction"
-        ) from None
-    except ValueError as err:
-        match = re.match(r"step (\d+):", str(err))
-        step = int(match.group(1)) if match else len(names)
-        try:
-            visited = abstract_replay(net, names[: step - 1])
-        except ValueError:  # pragma: no cover - the prefix was enabled
-            visited = [net.initial_marking()]
-        message = f"{err} (abstraction rule: timed transitions split into start/finish)"
-        return ReplayResult(tuple(names), False, tuple(visited), step, message)
-    return ReplayResult(
-        tuple(names),
-        True,
-        tuple(seen),
-        None,
-        f"all {len(names)} steps enabled (abstraction rule: timed transitions split into "
-        f"start/finish); final marking {net.marking_text(seen[-1])}",
-    )
+            f"witness {result.detail}: not a transition nor a step of the abstraction"
+        )
+    return result
 
 
 def _run(net: Net, args: argparse.Namespace) -> int:

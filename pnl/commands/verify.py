@@ -31,9 +31,11 @@ from pnl.commands.replay_input import replay_steps
 from pnl.compiler.mcc_xml import read_properties
 from pnl.compiler.pnml_read import read_pnml_ids
 from pnl.compiler.query import QueryOptions, QueryResult, check_queries
-from pnl.compiler.verify import Options, Report, UnknownStep, Verdict, replay, verify
+from pnl.compiler.replay import replay_abstract
+from pnl.compiler.verify import Options, Report, Verdict, verify
 from pnl.diagnostics import Diagnostic, PnlError
 from pnl.exitcodes import Exit
+from pnl.firing import UNKNOWN_STEP
 from pnl.formula import parse_query, property_query
 from pnl.ir import Net
 from pnl.span import Span
@@ -135,15 +137,11 @@ def run(args: argparse.Namespace) -> int:
     net = load_model(args.model, args.net)
     if args.replay is not None:
         steps = replay_steps(args.replay, args.property)
-        try:
-            seen = replay(net, steps, untimed=args.untimed)
-        except UnknownStep as e:
-            sys.stderr.write(f"{args.model}: replay failed: {e}\n")
-            return Exit.ERROR
-        except ValueError as e:
-            sys.stderr.write(f"{args.model}: replay failed: {e}\n")
-            return Exit.VIOLATED
-        for i, m in enumerate(seen):
+        result = replay_abstract(net, steps, untimed=args.untimed)
+        if not result.ok:
+            sys.stderr.write(f"{args.model}: replay failed: {result.detail}\n")
+            return Exit.ERROR if result.reason == UNKNOWN_STEP else Exit.VIOLATED
+        for i, m in enumerate(result.markings):
             label = "initial" if i == 0 else steps[i - 1]
             print(f"{i:4d} {label:30s} {net.marking_text(m)}")
         return Exit.OK
