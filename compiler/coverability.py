@@ -28,6 +28,7 @@ import time
 from collections.abc import Collection
 from dataclasses import dataclass
 
+from pnl.firing import Arcs, rules
 from pnl.ir import Net
 
 OMEGA = -1
@@ -63,31 +64,12 @@ def coverability(
     capped = {p.index for p in net.places if p.capacity is not None}
     blocked = inhibited | capped
     accelerate = not blocked
-    trans: list[
-        tuple[
-            tuple[tuple[int, int], ...],
-            tuple[tuple[int, int], ...],
-            tuple[tuple[int, int], ...],
-            tuple[int, ...],
-        ]
-    ] = []
-    for t in net.transitions:
-        caps: list[tuple[int, int]] = []
-        if t.index not in uncapped:
-            pre = dict(t.pre)
-            for p, w in t.post:
-                c = net.places[p].capacity
-                if c is not None:
-                    caps.append((p, c + pre.get(p, 0) - w))
-        need: dict[int, int] = {}
-        for p, w in (*t.pre, *t.read):
-            need[p] = max(need.get(p, 0), w)
+    trans: list[tuple[Arcs, Arcs, Arcs, tuple[int, ...]]] = []
+    for r in rules(net, uncapped):
         delta = [0] * n_p
-        for p, w in t.pre:
-            delta[p] -= w
-        for p, w in t.post:
-            delta[p] += w
-        trans.append((tuple(need.items()), t.inhibit, tuple(caps), tuple(delta)))
+        for p, d in r.change:
+            delta[p] = d
+        trans.append((r.need, r.inhibit, r.room, tuple(delta)))
 
     m0 = net.initial_marking()
     nodes: list[tuple[int, ...]] = [m0]

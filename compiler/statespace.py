@@ -43,6 +43,7 @@ import numpy.typing as npt
 
 from pnl.compiler.memory import peak_rss_bytes
 from pnl.compiler.thin import MAX_ROWS, MAX_TERMS, MIX1, MIX2, ThinStep
+from pnl.firing import rules
 from pnl.ir import Net
 
 IntArray = npt.NDArray[np.int64]
@@ -99,7 +100,9 @@ def compile_net(
     sure: Sequence[bool] | None = None,
     bounds: Sequence[int | None] | None = None,
 ) -> CompiledNet:
-    """Compile ``net`` (its arcs and capacities; timing, guards and priorities are ignored).
+    """Compile ``net`` (its arcs and capacities; timing, guards and priorities are ignored):
+    the arrays of the :func:`pnl.firing.rules` of its transitions (``uncapped`` ones skip the
+    capacity check).
 
     ``bounds`` are *proven* upper bounds of the places (e.g. from P-invariants, ``None`` when
     unknown): they size the bit fields of the packed markings; the fields of the other places
@@ -113,29 +116,16 @@ def compile_net(
     inh_v: list[IntArray] = []
     cap_i: list[IntArray] = []
     cap_v: list[IntArray] = []
-    for t in net.transitions:
-        need: dict[int, int] = {}
-        for p, w in (*t.pre, *t.read):
-            need[p] = max(need.get(p, 0), w)
-        pre = dict(t.pre)
-        for p, w in t.pre:
-            delta[t.index, p] -= w
-        for p, w in t.post:
-            delta[t.index, p] += w
-        caps: dict[int, int] = {}
-        if t.index not in uncapped:
-            for p, w in t.post:
-                c = net.places[p].capacity
-                if c is not None:
-                    caps[p] = c + pre.get(p, 0) - w  # m[p] - pre + post <= c
-        for store_i, store_v, d in (
-            (need_i, need_v, need),
-            (inh_i, inh_v, dict(t.inhibit)),
-            (cap_i, cap_v, caps),
+    for ti, r in enumerate(rules(net, uncapped)):
+        for p, d in r.change:
+            delta[ti, p] = d
+        for store_i, store_v, arcs in (
+            (need_i, need_v, r.need),
+            (inh_i, inh_v, r.inhibit),
+            (cap_i, cap_v, r.room),
         ):
-            keys = sorted(d)
-            store_i.append(np.array(keys, dtype=np.int64))
-            store_v.append(np.array([d[k] for k in keys], dtype=np.int64))
+            store_i.append(np.array([p for p, _ in arcs], dtype=np.int64))
+            store_v.append(np.array([w for _, w in arcs], dtype=np.int64))
     return CompiledNet(
         n_places=n_p,
         labels=tuple(t.name for t in net.transitions),

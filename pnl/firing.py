@@ -30,10 +30,10 @@ True
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
-from pnl.ir import Marking, Net, Transition
+from pnl.ir import Marking, Net, Timing, TimingKind, Transition
 
 
 def is_enabled(
@@ -113,6 +113,94 @@ def effect(t: Transition, n_places: int) -> tuple[int, ...]:
     for p, w in t.post:
         out[p] += w
     return tuple(out)
+
+
+Arcs = tuple[tuple[int, int], ...]
+
+
+def zero_time(timing: Timing) -> bool:
+    """Does every firing with ``timing`` take no time: immediate, or a fixed delay of 0?
+    (A zero-time transition without an action starts and finishes in one step.)"""
+    return timing.kind is TimingKind.IMMEDIATE or (
+        timing.kind is TimingKind.FIXED and timing.delay == 0
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class Rule:
+    """The firing rule of one transition, derived from its arcs once for every engine.
+
+    ``t`` is enabled in ``m`` (``pending``: the tokens promised by firings in progress, 0
+    when untimed) exactly when
+
+    * ``m[p] >= w`` for every ``(p, w)`` in ``need`` (the larger of the input and the read
+      weight on ``p``),
+    * ``m[p] < w`` for every ``(p, w)`` in ``inhibit``, and
+    * ``m[p] + pending[p] <= limit`` for every ``(p, limit)`` in ``room``: the output places
+      with a capacity ``c``, ``limit = c + pre(p) - post(p)`` (empty when uncapped).
+
+    Firing it atomically adds ``d`` to ``m[p]`` for every ``(p, d)`` in ``change`` (``post -
+    pre``, the places it changes).  ``zero_time``: see :func:`zero_time`.  Every tuple is
+    sorted by place.
+
+    >>> from pnl.build import NetBuilder
+    >>> b = NetBuilder("n")
+    >>> a, c = b.place("A", 2), b.place("B", capacity=3)
+    >>> t = b.transition("T", pre={"A": 1, "B": 1}, post={"B": 2}, read={"A": 2})
+    >>> r = rule(b.build().transitions[0], (None, 3))
+    >>> r.need, r.room, r.change, r.zero_time
+    (((0, 2), (1, 1)), ((1, 2),), ((0, -1), (1, 1)), True)
+    >>> r.enabled((2, 1)), r.enabled((2, 3)), r.enabled((2, 2), pending=(0, 1))
+    (True, False, False)
+    """
+
+    need: Arcs
+    inhibit: Arcs
+    room: Arcs
+    change: Arcs
+    zero_time: bool
+
+    def enabled(self, m: Sequence[int], pending: Sequence[int] | None = None) -> bool:
+        """Is the transition enabled in ``m`` (guards and timing ignored)?"""
+        if any(m[p] < w for p, w in self.need) or any(m[p] >= w for p, w in self.inhibit):
+            return False
+        if pending is None:
+            return all(m[p] <= lim for p, lim in self.room)
+        return all(m[p] + pending[p] <= lim for p, lim in self.room)
+
+
+def rule(t: Transition, capacities: Sequence[int | None] | None = None) -> Rule:
+    """The :class:`Rule` of ``t``; ``capacities[p]`` is ``None`` for unlimited places, and
+    ``capacities=None`` drops the capacity check (``room`` empty)."""
+    need: dict[int, int] = {}
+    for p, w in (*t.pre, *t.read):
+        need[p] = max(need.get(p, 0), w)
+    pre = dict(t.pre)
+    room: list[tuple[int, int]] = []
+    if capacities is not None:
+        for p, w in t.post:
+            cap = capacities[p]
+            if cap is not None:
+                room.append((p, cap + pre.get(p, 0) - w))
+    change = dict.fromkeys(sorted({p for p, _ in (*t.pre, *t.post)}), 0)
+    for p, w in t.pre:
+        change[p] -= w
+    for p, w in t.post:
+        change[p] += w
+    return Rule(
+        tuple(sorted(need.items())),
+        tuple(sorted(t.inhibit)),
+        tuple(sorted(room)),
+        tuple((p, d) for p, d in change.items() if d),
+        zero_time(t.timing),
+    )
+
+
+def rules(net: Net, uncapped: Collection[int] = ()) -> tuple[Rule, ...]:
+    """The :class:`Rule` of every transition of ``net``, in index order; the transitions in
+    ``uncapped`` skip the capacity check (the finishing steps of an abstraction)."""
+    caps = capacities(net)
+    return tuple(rule(t, None if t.index in uncapped else caps) for t in net.transitions)
 
 
 NOT_ENABLED = "not enabled"

@@ -14,10 +14,11 @@ followed by a re-check of exactly the transitions whose enabling can change:
 The *readers* of a place are the transitions with a pre, read or inhibitor
 arc on it, or a post arc when it has a capacity.  A re-check sets
 ``en[u]`` to the enabling rule of :func:`pnl.firing.is_enabled` (guards not
-included) and keeps ``cands``, the sorted list of the *ranks* of the enabled
-transitions (rank = position in the order (priority descending, index
-ascending)): ``cands[0]`` is the transition policy ``order`` picks, and one
-priority level is a contiguous slice of ``cands``.
+included), written from the :class:`pnl.firing.Rule` of ``u``, and keeps
+``cands``, the sorted list of the *ranks* of the enabled transitions (rank =
+position in the order (priority descending, index ascending)): ``cands[0]`` is
+the transition policy ``order`` picks, and one priority level is a contiguous
+slice of ``cands``.
 
 The code is generated once per net as Python source with the place indices
 and weights as literals and compiled with :func:`exec`; a transition with
@@ -45,6 +46,7 @@ import hashlib
 from collections.abc import Callable, Sequence
 from types import CodeType
 
+from pnl.firing import Rule, rules, zero_time
 from pnl.ir import Net, TimingKind, Transition
 
 _INLINE_LIMIT = 24  # a transition re-checking more readers than this calls shared checks
@@ -100,16 +102,14 @@ def kernel_source(net: Net, rank: Sequence[int]) -> list[str]:
     """
     n_p, n_t = len(net.places), len(net.transitions)
     caps = [p.capacity for p in net.places]
+    derived = rules(net)
     readers: list[set[int]] = [set() for _ in range(n_p)]
-    for t in net.transitions:
-        for p, _ in (*t.pre, *t.read, *t.inhibit):
-            readers[p].add(t.index)
-        for p, _ in t.post:
-            if caps[p] is not None:
-                readers[p].add(t.index)
-    conds = [_condition(net, u, caps) for u in range(n_t)]
+    for u, r in enumerate(derived):
+        for p, _ in (*r.need, *r.inhibit, *r.room):
+            readers[p].add(u)
+    conds = [_condition(r) for r in derived]
     return [
-        _chunk_source(net, lo, min(n_t, lo + _CHUNK), readers, conds, rank, caps)
+        _chunk_source(net, lo, min(n_t, lo + _CHUNK), readers, conds, rank, caps, derived)
         for lo in range(0, n_t, _CHUNK)
     ]
 
@@ -144,6 +144,7 @@ def _chunk_source(
     conds: Sequence[str],
     rank: Sequence[int],
     caps: Sequence[int | None],
+    derived: Sequence[Rule],
 ) -> str:
     """Python source of ``_make(...)`` returning the kernels of transitions ``lo .. hi-1``."""
     src: list[str] = ["def _make(m, pd, en, cands, insort, bisect_left, K, _missing):"]
@@ -183,14 +184,9 @@ def _chunk_source(
         if single:
             made.add("i")
             src.append(f"    def i{ti}():")
-            delta: dict[int, int] = {}
-            for p, w in t.pre:
-                delta[p] = delta.get(p, 0) - w
-            for p, w in t.post:
-                delta[p] = delta.get(p, 0) + w
-            src.extend(f"        m[{p}] += {d}" for p, d in sorted(delta.items()) if d)
-            changed = [p for p, d in delta.items() if d]
-            both = sorted(set().union(*(readers[p] for p in changed)))
+            change = derived[ti].change
+            src.extend(f"        m[{p}] += {d}" for p, d in change)
+            both = sorted(set().union(*(readers[p] for p, _ in change)))
             src.extend(_rechecks(both, conds, rank))
         present.append(made)
     src.append("    return (")
@@ -205,13 +201,12 @@ def _chunk_source(
 def needs(t: Transition) -> tuple[bool, bool, bool]:
     """Which kernels ``t`` uses: ``(single, may_zero, may_delay)``.
 
-    *single*: always zero time and no action, fired by ``fire[t]`` alone;
-    otherwise ``consume[t]``, then ``produce[t]`` when the drawn duration may
-    be 0 (*may_zero*) and ``finish[t]`` / ``promise[t]`` when it may be > 0.
+    *single*: always zero time (:func:`pnl.firing.zero_time`) and no action, fired by
+    ``fire[t]`` alone; otherwise ``consume[t]``, then ``produce[t]`` when the drawn duration
+    may be 0 (*may_zero*) and ``finish[t]`` / ``promise[t]`` when it may be > 0.
     """
     tm = t.timing
-    zero_only = tm.kind is TimingKind.IMMEDIATE or (tm.kind is TimingKind.FIXED and tm.delay == 0)
-    if zero_only:
+    if zero_time(tm):
         return (t.action is None, t.action is not None, False)
     if tm.kind is TimingKind.FIXED:
         return (False, False, True)
@@ -224,18 +219,11 @@ def _missing() -> None:
     raise AssertionError("kernel not generated for this transition's timing")
 
 
-def _condition(net: Net, ti: int, caps: Sequence[int | None]) -> str:
-    t = net.transitions[ti]
-    need: dict[int, int] = {}
-    for p, w in (*t.pre, *t.read):
-        need[p] = max(need.get(p, 0), w)
-    parts = [f"m[{p}] >= {w}" for p, w in sorted(need.items())]
-    parts += [f"m[{p}] < {w}" for p, w in t.inhibit]
-    consumed = dict(t.pre)
-    for p, w in t.post:
-        cap = caps[p]
-        if cap is not None:
-            parts.append(f"m[{p}] + pd[{p}] <= {cap - w + consumed.get(p, 0)}")
+def _condition(r: Rule) -> str:
+    """The enabling test of :class:`pnl.firing.Rule` ``r`` as a Python expression."""
+    parts = [f"m[{p}] >= {w}" for p, w in r.need]
+    parts += [f"m[{p}] < {w}" for p, w in r.inhibit]
+    parts += [f"m[{p}] + pd[{p}] <= {lim}" for p, lim in r.room]
     return " and ".join(parts) if parts else "True"
 
 
