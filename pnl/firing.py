@@ -172,26 +172,27 @@ class Rule:
 def rule(t: Transition, capacities: Sequence[int | None] | None = None) -> Rule:
     """The :class:`Rule` of ``t``; ``capacities[p]`` is ``None`` for unlimited places, and
     ``capacities=None`` drops the capacity check (``room`` empty)."""
-    need: dict[int, int] = {}
-    for p, w in (*t.pre, *t.read):
-        need[p] = max(need.get(p, 0), w)
     pre = dict(t.pre)
-    room: list[tuple[int, int]] = []
+    if t.read:
+        need = dict(pre)
+        for p, w in t.read:
+            need[p] = max(need.get(p, 0), w)
+        needs = tuple(sorted(need.items()))
+    else:
+        needs = t.pre  # arcs are sorted by place, one per place
+    room: Arcs = ()
     if capacities is not None:
-        for p, w in t.post:
-            cap = capacities[p]
-            if cap is not None:
-                room.append((p, cap + pre.get(p, 0) - w))
-    change = dict.fromkeys(sorted({p for p, _ in (*t.pre, *t.post)}), 0)
+        room = tuple(
+            (p, cap + pre.get(p, 0) - w) for p, w in t.post if (cap := capacities[p]) is not None
+        )
+    change = dict(t.post)
     for p, w in t.pre:
-        change[p] -= w
-    for p, w in t.post:
-        change[p] += w
+        change[p] = change.get(p, 0) - w
     return Rule(
-        tuple(sorted(need.items())),
-        tuple(sorted(t.inhibit)),
-        tuple(sorted(room)),
-        tuple((p, d) for p, d in change.items() if d),
+        needs,
+        t.inhibit,
+        room,
+        tuple(sorted((p, d) for p, d in change.items() if d)),
         zero_time(t.timing),
     )
 
