@@ -49,6 +49,7 @@ import numpy as np
 from scipy.optimize import Bounds, LinearConstraint, milp
 from scipy.sparse import coo_matrix
 
+from pnl.firing import rule
 from pnl.ir import And as PAnd
 from pnl.ir import BoolConst, Compare, Net, Transition
 from pnl.ir import Not as PNot
@@ -136,18 +137,12 @@ def _compare(c: Compare, negated: bool) -> list[list[_Lin]]:
 
 
 def _enabled(t: Transition, caps: Sequence[int | None], capped: bool) -> list[_Lin]:
-    """The enabling conditions of ``t`` as ``<=`` constraints (all must hold)."""
-    need: dict[int, int] = {}
-    for p, w in (*t.pre, *t.read):
-        need[p] = max(need.get(p, 0), w)
-    out: list[_Lin] = [(((p, -1),), -w) for p, w in sorted(need.items())]
-    out += [(((p, 1),), w - 1) for p, w in t.inhibit]
-    if capped:
-        pre = dict(t.pre)
-        for p, w in t.post:
-            cap = caps[p]
-            if cap is not None:
-                out.append((((p, 1),), cap - w + pre.get(p, 0)))
+    """The enabling conditions of ``t`` (its :func:`pnl.firing.rule`) as ``<=`` constraints
+    (all must hold)."""
+    r = rule(t, caps if capped else None)
+    out: list[_Lin] = [(((p, -1),), -w) for p, w in r.need]
+    out += [(((p, 1),), w - 1) for p, w in r.inhibit]
+    out += [(((p, 1),), limit) for p, limit in r.room]
     return out
 
 
