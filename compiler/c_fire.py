@@ -54,6 +54,7 @@ from dataclasses import dataclass
 
 from pnl.compiler.c_conds import Cond, conditions
 from pnl.compiler.c_text import c_double, comment_text, where
+from pnl.firing import rule, zero_time
 from pnl.ir import Arcs, Net, TimingKind, Transition
 
 MAX_INLINE_DEPENDENTS = 16
@@ -340,17 +341,11 @@ def fired_arcs(t: Transition) -> tuple[Arcs, Arcs]:
     >>> fired_arcs(b.build().transitions[0])
     (((0, 1),), ())
     """
-    tm = t.timing
-    zero = tm.kind is TimingKind.IMMEDIATE or (tm.kind is TimingKind.FIXED and tm.delay == 0)
-    if not zero or t.action is not None:
+    if not zero_time(t.timing) or t.action is not None:
         return t.pre, t.post
-    net_change: dict[int, int] = {}
-    for p, w in t.pre:
-        net_change[p] = net_change.get(p, 0) - w
-    for p, w in t.post:
-        net_change[p] = net_change.get(p, 0) + w
-    fall = tuple((p, -d) for p, d in sorted(net_change.items()) if d < 0)
-    rise = tuple((p, d) for p, d in sorted(net_change.items()) if d > 0)
+    change = rule(t).change
+    fall = tuple((p, -d) for p, d in change if d < 0)
+    rise = tuple((p, d) for p, d in change if d > 0)
     return fall, rise
 
 
@@ -365,7 +360,7 @@ def firing(
     net = c.net
     tm = t.timing
     kind = tm.kind
-    if kind is TimingKind.IMMEDIATE or (kind is TimingKind.FIXED and tm.delay == 0):
+    if zero_time(tm):
         delay, may_now, may_fly, short = "immediate", True, False, True
     elif kind is TimingKind.FIXED:
         delay, may_now, may_fly, short = "fixed", False, True, tm.delay < CAL_BUCKETS
