@@ -28,7 +28,8 @@ import time
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
-from pnl.ir import Net, Transition
+from pnl.firing import rules
+from pnl.ir import Net
 
 OMEGA = -1
 
@@ -73,27 +74,15 @@ class _Step:
 
 
 def _steps(net: Net, uncapped: Collection[int]) -> list[_Step]:
-    """The transitions of ``net`` as steps; those in ``uncapped`` ignore capacities."""
-    return [_step(net, t, t.index not in uncapped) for t in net.transitions]
-
-
-def _step(net: Net, t: Transition, capped: bool) -> _Step:
-    caps: list[tuple[int, int]] = []
-    if capped:
-        pre = dict(t.pre)
-        for p, w in t.post:
-            c = net.places[p].capacity
-            if c is not None:
-                caps.append((p, c + pre.get(p, 0) - w))
-    need: dict[int, int] = {}
-    for p, w in (*t.pre, *t.read):
-        need[p] = max(need.get(p, 0), w)
-    delta = [0] * len(net.places)
-    for p, w in t.pre:
-        delta[p] -= w
-    for p, w in t.post:
-        delta[p] += w
-    return _Step(tuple(need.items()), t.inhibit, tuple(caps), tuple(delta))
+    """The transitions of ``net`` as steps (the firing rule of :func:`pnl.firing.rules`);
+    those in ``uncapped`` ignore capacities."""
+    out = []
+    for r in rules(net, uncapped):
+        delta = [0] * len(net.places)
+        for p, d in r.change:
+            delta[p] = d
+        out.append(_Step(r.need, r.inhibit, r.room, tuple(delta)))
+    return out
 
 
 def _increase(old: Sequence[int], new: Sequence[int]) -> list[int]:

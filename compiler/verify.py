@@ -32,14 +32,14 @@ passes and :func:`report` read (``docs/architecture.md``).
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from pnl.compiler.abstraction import Abstraction, StepKind, abstract
+from pnl.compiler.abstraction import Abstraction, StepKind
 from pnl.compiler.coverability import Coverability
 from pnl.compiler.invariants import Invariants, semiflow_text
 from pnl.compiler.liveness import Liveness
+from pnl.compiler.replay import UnknownStep, replay
 from pnl.compiler.statespace import Progress, StateSpace
 from pnl.compiler.verify_bounded import Boundedness, boundedness
 from pnl.compiler.verify_context import Context, Options, Pass, prepare
@@ -52,8 +52,7 @@ from pnl.compiler.verify_properties import PropertyVerdicts, properties
 from pnl.compiler.verify_proved_bounds import proved_bounds
 from pnl.compiler.verify_verdict import HOLDS, UNKNOWN, VIOLATED, Verdict
 from pnl.exitcodes import Exit
-from pnl.firing import fire, is_enabled
-from pnl.ir import Marking, Net
+from pnl.ir import Net
 
 
 @dataclass
@@ -212,36 +211,6 @@ def report(ctx: Context) -> Report:
         safety_only=p.safety,
         stored_elsewhere=props.stored,
     )
-
-
-class UnknownStep(ValueError):
-    """A witness step that names no transition nor move of the abstraction (an input
-    error, unlike a step that is not enabled)."""
-
-
-def replay(net: Net, steps: Sequence[str], untimed: bool = False) -> list[Marking]:
-    """Check a witness: fire the abstract ``steps`` from the initial marking.
-
-    Steps are transition names (atomic firing), ``T:start`` / ``T:finish`` for timed
-    transitions, ``host:fill:P`` / ``host:drain:P`` for host moves.  Returns the markings of
-    the model's places visited; raises ``ValueError`` at the first step that is not enabled,
-    :class:`UnknownStep` (a ``ValueError``) at the first step that names nothing.
-    """
-    a = abstract(net, untimed=untimed)
-    caps = tuple(p.capacity for p in a.net.places)
-    m = a.net.initial_marking()
-    n = a.n_model_places
-    seen = [m[:n]]
-    index = {t.name: t.index for t in a.net.transitions}
-    for k, name in enumerate(steps):
-        if name not in index:
-            raise UnknownStep(f"step {k + 1}: no such step {name!r}")
-        t = a.net.transitions[index[name]]
-        if not is_enabled(t, m, None if t.index in a.uncapped else caps):
-            raise ValueError(f"step {k + 1}: {name} is not enabled in {a.net.marking_text(m)}")
-        m = fire(t, m)
-        seen.append(m[:n])
-    return seen
 
 
 __all__ = [
