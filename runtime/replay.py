@@ -106,7 +106,11 @@ def load_witness(source: str, prop: str | None = None) -> list[str]:
     """Names from the file ``source`` if it exists, else from ``source`` itself
     (``"T1,T2,T3"``)."""
     path = Path(source)
-    if path.is_file():
+    try:
+        is_file = path.is_file()
+    except OSError:  # e.g. a step list longer than a file name may be
+        is_file = False
+    if is_file:
         try:
             text = path.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as err:

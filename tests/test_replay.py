@@ -119,3 +119,12 @@ def test_verify_and_run_agree(
         assert f"step {step}:" in data["message"] and "abstraction rule" in data["message"]
     if code == 2:
         assert f"witness step {step}: no such step" in out.err
+
+
+def test_a_step_list_longer_than_a_file_name(tmp_path: Path) -> None:
+    """``--replay`` first tries the argument as a file: a long step list must not fail
+    there (ENAMETOOLONG) but be read as steps."""
+    _, path = _net(tmp_path)
+    steps = ",".join(["MAKE:start", "MAKE:finish", "TAKE"] * 40)  # over 255 characters
+    assert len(steps) > 255
+    assert main(["verify", path, "--replay", steps]) == 0
