@@ -10,10 +10,11 @@ abstraction the verifier explores (:mod:`pnl.compiler.abstraction`):
   witness is a shortest firing sequence.  An upper bound starts from the structural bound
   of the P-semiflows (:mod:`pnl.compiler.upper`) and stops exploring once a marking attains
   it; otherwise the answer is the maximum over the complete state space.
-* with ``QueryOptions.reduction`` (the default) the ``E F``/``A G`` goals are searched on
-  the space reduced by reachability-preserving stubborn sets
-  (:mod:`pnl.compiler.stubborn_reach`, technique ``STUBBORN_SETS``), the upper bounds on the
-  full one; ``E F deadlock`` goes to :mod:`pnl.compiler.deadlock_search`;
+* with ``QueryOptions.reduction`` (the default) the ``E F``/``A G`` goals that the plain
+  search leaves open past its budget are searched on the space reduced by
+  reachability-preserving stubborn sets (:mod:`pnl.compiler.stubborn_reach`, technique
+  ``STUBBORN_SETS``); on exact nets each open query is first asked of the net the structural
+  reductions keep for it; ``E F deadlock`` goes to :mod:`pnl.compiler.deadlock_search`;
 * the goals that the first ``QueryOptions.state_equation_after`` markings leave open go to
   the state equation (:mod:`pnl.compiler.state_equation`, see :func:`state_equation_pass`)
   before the exploration goes on: it may prove a target unreachable (technique
@@ -444,8 +445,9 @@ def _goal_search(
     all reachability goals).  With ``lp`` or the structural reductions, a small exploration
     first: what it decides needs neither; the LP then gets the rest, then the structural
     reductions (each open query on the net reduced for it, :func:`_structural_reduced`),
-    and the exploration starts again for what they leave open.  Also says whether the LP
-    ran."""
+    and the exploration starts again for what they leave open: plain within the budget,
+    then, if ``reduced`` and the budget ran out, on the stubborn-set reduced space.  Also
+    says whether the LP ran."""
     prep, items, options, left, stats = run.prep, run.items, run.options, run.left, run.stats
     progress = run.progress
 
@@ -479,7 +481,17 @@ def _goal_search(
         for g in goals
         if not g.decided and any(it.goal is g and it.result is None for it in items)
     ]
-    if rest and (small < options.max_states or reduced):  # reduced: another search
+    if rest and small < options.max_states:
+        # the plain search first: within its budget the vector step beats the stubborn
+        # sets' per-marking cost (measured: Kanban-5 in 4 s plain, 34 s reduced)
+        ss = search_(rest, replace(budget, timeout=left()), reduce=False)
+        if ss.complete or not reduced:
+            return ss, lp
+        _answer_decided(prep, items, ss)
+        rest = [g for g in rest if not g.decided]
+        if ss.reason is not None and "timeout" in ss.reason:
+            return ss, lp  # no time left for another search
+    if rest and reduced:  # past the plain budget: the reduced space may still fit
         ss = search_(rest, replace(budget, timeout=left()))
     return ss, lp  # None: everything was answered without exploring
 

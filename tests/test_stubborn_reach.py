@@ -129,24 +129,27 @@ def test_the_cache_follows_the_goals_still_open() -> None:
     assert sb.active == (1,) and not sb.cache
 
 
-@pytest.mark.parametrize(
-    "query",
-    [
-        "AG (arm1.PARKED + arm2.PARKED <= 2)",
-        "EF (cm.HALT_X1 + cm.HALT_X2 >= 2)",
-        "AG not (arm1.MOVING.X_MOTION == 1 and arm2.MOVING.X_MOTION == 1)",
-    ],
-)
-def test_robot3_queries_agree_with_and_without_the_reduction(query: str) -> None:
-    net = load("models/dual_arm/robot3.pnl")
-    q = parse_query(query, net)
-    off = QueryOptions(reduction=False, state_equation=False)
-    on = QueryOptions(reduction=True, state_equation=False)
-    (a,) = check_queries(net, [q], off)
-    (b,) = check_queries(net, [q], on)
-    assert a.status == b.status, (a, b)
-    if b.status == "holds" or a.status == "violated":
-        assert "STUBBORN_SETS" in b.techniques
+def test_the_engine_searches_the_reduced_space_past_the_plain_budget() -> None:
+    """2^12 markings, a budget of 100: the plain search cannot decide ``A G`` (nor the
+    first look), the reduced space (4 markings) proves it; an ``E F`` with a witness deep in
+    the plain order is found on it too, and the witness replays."""
+    from pnl.build import NetBuilder
+
+    b = NetBuilder("n")
+    for i in range(12):
+        b.place(f"a{i}", 1)
+        b.place(f"b{i}")
+        b.transition(f"t{i}", pre={f"a{i}": 1}, post={f"b{i}": 1})
+    net = b.build()
+    small = QueryOptions(max_states=100, state_equation=False, structural=False)
+    queries = [parse_query("AG b0 + b1 <= 2", net), parse_query("EF b5 + b9 + b11 == 3", net)]
+    plain = check_queries(net, queries, replace(small, reduction=False))
+    assert [r.status for r in plain] == ["unknown", "unknown"]
+    red = check_queries(net, queries, small)
+    assert [r.status for r in red] == ["holds", "holds"]
+    assert all("STUBBORN_SETS" in r.techniques for r in red)
+    end = _replay(net, [net.transition_index(n) for n in red[1].witness or []])
+    assert end[11] + end[19] + end[23] == 3
 
 
 # ---------------------------------------------------------------- through verify
