@@ -30,8 +30,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import pnl  # noqa: E402
-from pnl.compiler.animate import net_svg, page  # noqa: E402
-from pnl.compiler.trace_states import load_timeline  # noqa: E402
+from pnl.compiler.pages.animate import net_svg, page  # noqa: E402
+from pnl.compiler.pages.trace_states import load_timeline  # noqa: E402
 from pnl.runtime import JsonlTrace  # noqa: E402
 from pnl.runtime.robot.components import read_csv  # noqa: E402
 from pnl.runtime.robot.run import run_robot  # noqa: E402

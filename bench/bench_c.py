@@ -140,8 +140,8 @@ def rates(  # type: ignore[no-untyped-def]
     ``codes``), ``repeat`` rounds of the interpreter then each C program right after it;
     one line a code: the medians and the range of the per-round ratios.  ``zeno``: the
     firings allowed in one instant on both sides (untimed nets), else the default."""
-    from pnl.compiler.cgen import generate_c
-    from pnl.compiler.cview import build_view
+    from pnl.compiler.c.cgen import generate_c
+    from pnl.compiler.c.cview import build_view
     from pnl.runtime.simulator import Simulator
 
     exes = []
@@ -253,8 +253,8 @@ def instructions(  # type: ignore[no-untyped-def]
     """Instructions per firing of the generated C under each firing code of ``codes``, and
     of the interpreter on the same net; the ratio is the interpreter's over the C's of the
     form ``auto`` chooses."""
-    from pnl.compiler.cgen import generate_c
-    from pnl.compiler.cview import build_view
+    from pnl.compiler.c.cgen import generate_c
+    from pnl.compiler.c.cview import build_view
 
     cells = []
     auto = build_view(net).firing_mode
@@ -279,7 +279,7 @@ def instructions(  # type: ignore[no-untyped-def]
 
 def bench_fig8(tmp: Path, python_too: bool) -> None:
     import pnl
-    from pnl.compiler.cgen import generate_c
+    from pnl.compiler.c.cgen import generate_c
 
     dual = ROOT / "models" / "dual_arm"
     csvs = [dual / f"components_{n}.csv" for n in (100, 200, 300)]
@@ -378,7 +378,7 @@ def main() -> int:
 def load_net(path: str):  # type: ignore[no-untyped-def]
     """A ``.pnl`` model or a PNML file of the corpus."""
     if path.endswith(".pnml"):
-        from pnl.compiler.pnml_read import load_pnml
+        from pnl.compiler.formats.pnml_read import load_pnml
 
         return load_pnml(path)
     import pnl

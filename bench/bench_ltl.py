@@ -5,8 +5,8 @@
     python bench/bench_ltl.py --only Dekker-PT-010 --formula-timeout 30
 
 Each model runs in a fresh subprocess: its reachability graph is explored with the edges kept
-(as ``pnl.compiler.verify`` explores: abstraction, P-semiflow bounds for the packing), then
-each of its 16 formulas is checked by :func:`pnl.compiler.ltl.check_ltl` and compared with
+(as ``pnl.compiler.analysis.verify`` explores: abstraction, P-semiflow bounds for the packing), then
+each of its 16 formulas is checked by :func:`pnl.compiler.analysis.ltl.check_ltl` and compared with
 ``oracle/<Model>-LTLC.out``.  Printed per model: states, exploration seconds, LTL seconds
 (all 16 formulas), answered / wrong / unknown, the largest Büchi automaton and product; then
 the totals and the ratio of LTL time to exploration time (the only peer in the run: no other
@@ -33,13 +33,13 @@ LARGE = {"Kanban-PT-00005", "Railroad-PT-010", "SharedMemory-PT-000010"}
 
 
 def run_one(model: str, formula_timeout: float, max_states: int) -> dict[str, Any]:
-    from pnl.compiler.abstraction import abstract
-    from pnl.compiler.invariants import invariants
-    from pnl.compiler.ltl import Limits, check_ltl
-    from pnl.compiler.mcc_oracle import oracle_path, read_oracle
-    from pnl.compiler.mcc_xml import read_labelled_properties
-    from pnl.compiler.pnml_read import read_pnml_ids
-    from pnl.compiler.statespace import Budget, compile_net, explore
+    from pnl.compiler.analysis.abstraction import abstract
+    from pnl.compiler.analysis.invariants import invariants
+    from pnl.compiler.analysis.ltl import Limits, check_ltl
+    from pnl.compiler.analysis.statespace import Budget, compile_net, explore
+    from pnl.compiler.formats.mcc_oracle import oracle_path, read_oracle
+    from pnl.compiler.formats.mcc_xml import read_labelled_properties
+    from pnl.compiler.formats.pnml_read import read_pnml_ids
 
     d = CORPUS / "mcc" / model
     net, ids = read_pnml_ids(str(d / "model.pnml"))

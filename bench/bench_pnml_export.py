@@ -25,8 +25,8 @@ sys.path.insert(0, str(ROOT / "tests"))
 from test_pnml_export import Plain, _pnl_space  # noqa: E402
 
 import pnl  # noqa: E402
-from pnl.compiler.pnml_write import write_pnml  # noqa: E402
-from pnl.compiler.verify import Options, verify  # noqa: E402
+from pnl.compiler.analysis.verify import Options, verify  # noqa: E402
+from pnl.compiler.formats.pnml_write import write_pnml  # noqa: E402
 
 DEFAULT = [
     ("models/dual_arm/robot2.pnl", True),

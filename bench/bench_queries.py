@@ -9,7 +9,8 @@
 For each model and examination (ReachabilityCardinality, ReachabilityFireability,
 UpperBounds, CTLCardinality, LTLCardinality; CTL/LTLFireability where present) one fresh
 subprocess reads the file, answers all its formulas with one
-:func:`pnl.compiler.query.check_queries` call (default budget, plus ``--timeout`` seconds per
+:func:`pnl.compiler.analysis.query.check_queries` call (default budget, plus ``--timeout`` seconds
+per
 file) and compares each answer with the contest's (``oracle/*.out``).  The table gives per
 examination: formulas, answered, wrong (must be 0), CANNOT_COMPUTE, how many the state
 equation decided (technique ``STATE_EQUATION``), and the total time of the
@@ -57,10 +58,10 @@ def one(
     model: str, exam: str, timeout: float | None, lp: bool = True, reduction: bool = True
 ) -> dict[str, object]:
     """Answer one property file (run in a subprocess)."""
-    from pnl.compiler.mcc_oracle import oracle_path, read_oracle
-    from pnl.compiler.mcc_xml import read_labelled_properties
-    from pnl.compiler.pnml_read import load_pnml
-    from pnl.compiler.query import QueryOptions, check_queries
+    from pnl.compiler.analysis.query import QueryOptions, check_queries
+    from pnl.compiler.formats.mcc_oracle import oracle_path, read_oracle
+    from pnl.compiler.formats.mcc_xml import read_labelled_properties
+    from pnl.compiler.formats.pnml_read import load_pnml
 
     d = MCC / model
     net = load_pnml(str(d / "model.pnml"))
@@ -95,9 +96,9 @@ def shallow() -> dict[str, float | int]:
     """Kanban-5: E F of a marking first met at depth 10, on the fly vs the full space."""
     import numpy as np
 
-    from pnl.compiler.pnml_read import load_pnml
-    from pnl.compiler.query import check_queries, prepare
-    from pnl.compiler.statespace import Budget, explore
+    from pnl.compiler.analysis.query import check_queries, prepare
+    from pnl.compiler.analysis.statespace import Budget, explore
+    from pnl.compiler.formats.pnml_read import load_pnml
     from pnl.ir import And, Compare
     from pnl.temporal import Atom, Exists, Finally, Query
 

@@ -1,4 +1,4 @@
-"""Benchmark: deadlock checking with and without stubborn sets (pnl.compiler.stubborn).
+"""Benchmark: deadlock checking with and without stubborn sets (pnl.compiler.analysis.stubborn).
 
     python bench/bench_reduction.py                 # philosophers 20 and 50, Robot 3
     python bench/bench_reduction.py --phil 20 --budget 500000
@@ -37,8 +37,8 @@ sys.path.insert(0, str(ROOT / "bench"))
 def child(kind: str, arg: str, reduced: bool, budget: int) -> dict[str, object]:
     import time
 
-    from pnl.compiler.statespace import Budget, compile_net, explore
-    from pnl.compiler.stubborn import Stubborn, deadlock_stop, explore_reduced
+    from pnl.compiler.analysis.statespace import Budget, compile_net, explore
+    from pnl.compiler.analysis.stubborn import Stubborn, deadlock_stop, explore_reduced
 
     if kind == "phil":
         from bench_verify import philosophers
@@ -58,7 +58,7 @@ def child(kind: str, arg: str, reduced: bool, budget: int) -> dict[str, object]:
     if kind == "query":
         from bench_verify import philosophers
 
-        from pnl.compiler.query import QueryOptions, check_queries
+        from pnl.compiler.analysis.query import QueryOptions, check_queries
         from pnl.formula import parse_query
 
         net = philosophers(int(arg))
@@ -69,7 +69,7 @@ def child(kind: str, arg: str, reduced: bool, budget: int) -> dict[str, object]:
         wit = "no witness" if r.witness is None else f"witness of {len(r.witness)} steps"
         return {"stored": None, "seconds": dt, "answer": f"{r.status}, {wit}"}
     import pnl
-    from pnl.compiler.verify import Options, verify
+    from pnl.compiler.analysis.verify import Options, verify
 
     if kind == "safety":
         net = pnl.load(str(ROOT / arg))

@@ -1,4 +1,4 @@
-"""Benchmark: structural reductions (pnl.compiler.reduce) before the deadlock exploration.
+"""Benchmark: structural reductions (pnl.compiler.analysis.reduce) before the deadlock exploration.
 
     python bench/bench_reduction_structural.py                    # every MCC corpus model
     python bench/bench_reduction_structural.py --max-states 500000 --timeout 60
@@ -6,13 +6,13 @@
     python bench/bench_reduction_structural.py --queries    # per query: reduce_for_query
 
 With ``--queries``: for each model, the ReachabilityCardinality, ReachabilityFireability and
-CTLCardinality formulas through :func:`pnl.compiler.reduce.reduce_for_query`: how many got
+CTLCardinality formulas through :func:`pnl.compiler.analysis.reduce.reduce_for_query`: how many got
 each preserved class and the mean places and transitions left (no exploration).
 
 For each model of ``tests/corpus/mcc`` (or the ones named): places and transitions before and
 after ``reduce(net, preserve="deadlock")``, the rules applied, the seconds the reduction took,
 and for the original and the reduced net the markings stored by
-:func:`pnl.compiler.statespace.explore` (edges not kept) and its seconds, each within the
+:func:`pnl.compiler.analysis.statespace.explore` (edges not kept) and its seconds, each within the
 budget (``-`` past it), and the deadlock verdict of the reduced net against the published
 one (``ok``/``WRONG``; a lifted witness is replayed on the original).
 """
@@ -29,9 +29,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 from corpus_files import corpus_dir  # noqa: E402
 
-from pnl.compiler.pnml_read import load_pnml  # noqa: E402
-from pnl.compiler.reduce import reduce  # noqa: E402
-from pnl.compiler.statespace import Budget, StateSpace, compile_net, explore  # noqa: E402
+from pnl.compiler.analysis.reduce import reduce  # noqa: E402
+from pnl.compiler.analysis.statespace import Budget, StateSpace, compile_net, explore  # noqa: E402
+from pnl.compiler.formats.pnml_read import load_pnml  # noqa: E402
 from pnl.firing import enabled_transitions, replay  # noqa: E402
 from pnl.ir import Net  # noqa: E402
 
@@ -103,8 +103,8 @@ def main() -> None:
 
 
 def queries(rows: list[dict[str, str]]) -> None:
-    from pnl.compiler.mcc_xml import read_labelled_properties
-    from pnl.compiler.reduce import reduce_for_query
+    from pnl.compiler.analysis.reduce import reduce_for_query
+    from pnl.compiler.formats.mcc_xml import read_labelled_properties
 
     exams = ["ReachabilityCardinality", "ReachabilityFireability", "CTLCardinality"]
     print("model | P | T | formulas | reachability | deadlock | bisimulation | mean P | mean T")

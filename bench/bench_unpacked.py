@@ -5,7 +5,7 @@
     python bench/bench_unpacked.py --max-states 150000
 
 Unbounded random nets (6 places, 5 transitions, weights 1-2 on input arcs and 1-2 on output
-arcs; :func:`random_net`) are explored with :func:`pnl.compiler.statespace.explore` up to
+arcs; :func:`random_net`) are explored with :func:`pnl.compiler.analysis.statespace.explore` up to
 ``--max-states`` markings, as ``pnlc verify`` does once it has proved them unbounded; the
 peer is Kanban N=4 of the MCC corpus (454,475 markings, every place bounded by
 P-invariants: the packed path), explored whole.  Every measurement runs in a fresh
@@ -51,7 +51,7 @@ def random_net(seed: int, n_places: int = 6, n_transitions: int = 5) -> Any:
 
 
 def kanban(n: int) -> Any:
-    from pnl.compiler.pnml_read import load_pnml
+    from pnl.compiler.formats.pnml_read import load_pnml
 
     net = load_pnml(str(CORPUS / "mcc" / "Kanban-PT-00005" / "model.pnml"))
     places = tuple(dataclasses.replace(p, initial=n if p.initial else 0) for p in net.places)
@@ -61,8 +61,8 @@ def kanban(n: int) -> Any:
 def child(spec: str, max_states: int) -> None:
     import time
 
-    from pnl.compiler.invariants import invariants
-    from pnl.compiler.statespace import Budget, compile_net, explore
+    from pnl.compiler.analysis.invariants import invariants
+    from pnl.compiler.analysis.statespace import Budget, compile_net, explore
 
     net = kanban(4) if spec == "kanban-4" else random_net(int(spec))
     t0 = time.process_time()

@@ -6,7 +6,8 @@
 
 Every measurement runs in a fresh subprocess, which reports its wall time for the exploration
 and its peak resident memory above the baseline after imports (``ru_maxrss``).  pnlc explores
-with :func:`pnl.compiler.statespace.explore` (edges not stored, as pm4py's graph is not needed
+with :func:`pnl.compiler.analysis.statespace.explore` (edges not stored, as pm4py's graph is not
+needed
 for the count); pm4py with ``construct_reachability_graph``.  Nets: dining philosophers
 (left fork then right fork, N = 5..12), the Kanban model of the MCC corpus with the pool
 places set to N, FMS-2 and SharedMemory-5/10 from the corpus.
@@ -48,7 +49,7 @@ def philosophers(n: int):  # type: ignore[no-untyped-def]
 
 
 def corpus_net(spec: str):  # type: ignore[no-untyped-def]
-    from pnl.compiler.pnml_read import load_pnml
+    from pnl.compiler.formats.pnml_read import load_pnml
 
     if spec.startswith("kanban-"):
         n = int(spec.split("-")[1])
@@ -75,8 +76,8 @@ def child(tool: str, spec: str) -> None:
 
     net = make(spec)
     if tool == "pnlc":
-        from pnl.compiler.invariants import invariants
-        from pnl.compiler.statespace import Budget, compile_net, explore
+        from pnl.compiler.analysis.invariants import invariants
+        from pnl.compiler.analysis.statespace import Budget, compile_net, explore
 
         base = _rss_mb()
         t0 = time.perf_counter()

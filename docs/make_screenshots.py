@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT))
 
 import pnl  # noqa: E402
 from pnl.cli import main as pnlc  # noqa: E402
-from pnl.compiler.animate import write_page  # noqa: E402
+from pnl.compiler.pages.animate import write_page  # noqa: E402
 from pnl.ir import HostCall, Transition  # noqa: E402
 from pnl.runtime import Host, JsonlTrace, Simulator  # noqa: E402
 

@@ -338,9 +338,9 @@ class Net:
     def _repr_svg_(self) -> str | None:
         """Jupyter shows a net as its diagram (``pnlc dot``); ``None`` without graphviz.
 
-        The drawing lives in :mod:`pnl.compiler.dot`, imported only when a notebook asks.
+        The drawing lives in :mod:`pnl.compiler.formats.dot`, imported only when a notebook asks.
         """
-        from pnl.compiler.dot import run_dot, to_dot  # a display hook, not a dependency
+        from pnl.compiler.formats.dot import run_dot, to_dot  # a display hook, not a dependency
 
         try:
             return run_dot(to_dot(self), "svg").decode("utf-8")

@@ -219,7 +219,7 @@ def replay_witness(net: Net, names: list[str]) -> Replay:
         raise SimulationError(
             f"witness step {names.index(abstract[0]) + 1} ({abstract[0]}) is a step of the "
             "verifier's untimed abstraction, not a transition: replay it with the "
-            "abstraction's rule (pnlc run --replay does, or pnl.compiler.verify.replay)"
+            "abstraction's rule (pnlc run --replay does, or pnl.compiler.analysis.verify.replay)"
         )
     if unknown:
         raise SimulationError(

@@ -5,18 +5,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pnl.compiler.abstraction import abstract
-from pnl.compiler.invariants import invariants
-from pnl.compiler.mcc_oracle import oracle_path, read_oracle
-from pnl.compiler.mcc_xml import read_labelled_properties
-from pnl.compiler.pnml_read import read_pnml_ids
-from pnl.compiler.statespace import Budget, StateSpace, compile_net, explore
+from pnl.compiler.analysis.abstraction import abstract
+from pnl.compiler.analysis.invariants import invariants
+from pnl.compiler.analysis.statespace import Budget, StateSpace, compile_net, explore
+from pnl.compiler.formats.mcc_oracle import oracle_path, read_oracle
+from pnl.compiler.formats.mcc_xml import read_labelled_properties
+from pnl.compiler.formats.pnml_read import read_pnml_ids
 from pnl.temporal import Query
 
 
 def model_space(model_dir: Path, max_states: int = 3_000_000) -> StateSpace:
     """The reachability graph (edges kept) of ``model_dir/model.pnml``, explored as
-    ``pnl.compiler.verify`` does (abstraction, P-semiflow bounds for the packing)."""
+    ``pnl.compiler.analysis.verify`` does (abstraction, P-semiflow bounds for the packing)."""
     net, _ = read_pnml_ids(str(model_dir / "model.pnml"))
     a = abstract(net)
     sb = invariants(a.net, timeout=2.0).structural_bounds(a.net)

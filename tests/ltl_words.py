@@ -1,6 +1,7 @@
 """Test helpers for LTL: a direct evaluator of path formulas on lasso words, random formulas.
 
-The evaluator is deliberately naive and independent of :mod:`pnl.compiler.buchi`: it works on
+The evaluator is deliberately naive and independent of :mod:`pnl.compiler.analysis.buchi`: it works
+on
 the :mod:`pnl.temporal` tree itself (no negation normal form), with fixpoint iteration over
 the positions of a lasso ``u · v^ω``.
 """

@@ -17,8 +17,8 @@ from typing import Any
 import pytest
 
 from pnl.build import NetBuilder
-from pnl.compiler.abstraction import abstract
-from pnl.compiler.verify import HOLDS, VIOLATED, Options, replay, verify
+from pnl.compiler.analysis.abstraction import abstract
+from pnl.compiler.analysis.verify import HOLDS, VIOLATED, Options, replay, verify
 from pnl.ir import Compare, HostRole, Net, Property, PropertyKind, Timing, TimingKind
 from pnl.runtime.errors import ZenoError
 from pnl.runtime.simulator import Simulator

@@ -21,8 +21,8 @@ import pytest
 
 import pnl
 from pnl.cli import main
-from pnl.compiler.animate import page_data
-from pnl.compiler.trace_states import load_timeline, timeline
+from pnl.compiler.pages.animate import page_data
+from pnl.compiler.pages.trace_states import load_timeline, timeline
 from pnl.diagnostics import PnlError
 from pnl.ir import HostCall, Net, Transition
 from pnl.runtime import Host, JsonlTrace, Simulator
@@ -418,8 +418,8 @@ def test_subnets_fold(browser: Any, runs: dict[str, dict[str, Any]]) -> None:
 
 
 def test_witness_records_play_the_abstraction() -> None:
-    from pnl.compiler.trace_states import witness_records
-    from pnl.compiler.verify import replay
+    from pnl.compiler.analysis.verify import replay
+    from pnl.compiler.pages.trace_states import witness_records
 
     net = pnl.load(ROOT / "models/philosophers.pnl")
     steps = ["ph0.TAKE_LEFT", "ph0.TAKE_RIGHT:start", "ph2.TAKE_LEFT", "ph0.TAKE_RIGHT:finish"]
@@ -434,7 +434,7 @@ def test_witness_records_play_the_abstraction() -> None:
 def test_verify_witness_html(
     browser: Any, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from pnl.compiler.verify import Options, replay, verify
+    from pnl.compiler.analysis.verify import Options, replay, verify
 
     model = str(ROOT / "models/philosophers.pnl")
     out = tmp_path / "w.html"

@@ -1,4 +1,4 @@
-"""The LTL to Büchi translation (:mod:`pnl.compiler.buchi`): sizes, and languages against a
+"""The LTL to Büchi translation (:mod:`pnl.compiler.analysis.buchi`): sizes, and languages against a
 direct evaluation of the formula on random lasso words."""
 
 from __future__ import annotations
@@ -10,8 +10,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from ltl_words import formulas, lasso_truth, prop
 
-from pnl.compiler.buchi import Buchi, TooLarge, propositions, translate
-from pnl.compiler.ltl import Graph, check_graph
+from pnl.compiler.analysis.buchi import Buchi, TooLarge, propositions, translate
+from pnl.compiler.analysis.ltl import Graph, check_graph
 from pnl.temporal import (
     TRUE,
     All,

@@ -9,7 +9,7 @@ import subprocess
 from test_c_harness import build, need
 
 from pnl.build import NetBuilder
-from pnl.compiler.cgen import generate_c
+from pnl.compiler.c.cgen import generate_c
 from pnl.ir import HostCall, HostRole, Net, Timing, TimingKind
 
 

@@ -16,8 +16,8 @@ from test_c_harness import ROOT, STRICT, build, c_program, need, run_c
 
 import pnl
 from pnl.build import NetBuilder
-from pnl.compiler.cgen import SUPPORT_FILES as SUPPORT
-from pnl.compiler.cgen import generate_c
+from pnl.compiler.c.cgen import SUPPORT_FILES as SUPPORT
+from pnl.compiler.c.cgen import generate_c
 from pnl.ir import HostCall, Net, Timing, TimingKind
 
 NETS = [

@@ -20,9 +20,9 @@ from test_c_harness import ROOT, c_program, need, run_c, run_py
 
 import pnl
 from pnl.build import NetBuilder
-from pnl.compiler.c_conds import conditions
-from pnl.compiler.cgen import generate_c
-from pnl.compiler.cview import build_view
+from pnl.compiler.c.c_conds import conditions
+from pnl.compiler.c.cgen import generate_c
+from pnl.compiler.c.cview import build_view
 from pnl.frontend import is_library
 from pnl.ir import HostCall, HostRole, Net, Timing, TimingKind
 
@@ -136,7 +136,7 @@ def test_short_and_long_delays_interleave(code: str) -> None:
 @pytest.mark.parametrize("code", ["inline", "shaped", "tables"])
 def test_a_place_with_many_dependents_matches(code: str) -> None:
     """A shared place with more dependents than the inline re-checks take (the table walk)."""
-    from pnl.compiler.c_fire import MAX_INLINE_DEPENDENTS
+    from pnl.compiler.c.c_fire import MAX_INLINE_DEPENDENTS
 
     b = NetBuilder("shared")
     b.place("SHARED", 2, capacity=3)
@@ -186,7 +186,7 @@ CORPUS_MODELS = [
 def test_corpus_models_match_interpreter(name: str) -> None:
     """Every firing form against the interpreter, policy random (and order), on models of
     the corpus: untimed, so every firing is in instant 0."""
-    from pnl.compiler.pnml_read import load_pnml
+    from pnl.compiler.formats.pnml_read import load_pnml
 
     path = CORPUS / "mcc" / name / "model.pnml"
     net = load_pnml(str(path))
@@ -233,7 +233,7 @@ def test_counts_moved_eight_at_a_time_match(lanes: str, monkeypatch: pytest.Monk
     other byte orders, here with the byte order macro undefined), or -- with the limit of
     conditions set below every transition's, as for a net with a transition of more than
     127 -- one at a time; all as the interpreter."""
-    import pnl.compiler.cview as cview
+    import pnl.compiler.c.cview as cview
 
     if lanes == "off":
         monkeypatch.setattr(cview, "LANE_MAX", 1)
@@ -288,7 +288,7 @@ def test_thresholds_crossed_by_several_tokens_match(code: str, copies: int) -> N
             arcs.setdefault("post", {})[w] = 1
             b.transition(f"T{c}_{i}", timing=fixed[(i + c) % 4], **arcs)  # type: ignore[arg-type]
     net = b.build()
-    from pnl.compiler.c_fire import MAX_INLINE_DEPENDENTS
+    from pnl.compiler.c.c_fire import MAX_INLINE_DEPENDENTS
 
     on_b = sum(1 for cs in conditions(net, 255) for x in cs or () if x.place == 0)
     assert (on_b > MAX_INLINE_DEPENDENTS) == (copies > 1)

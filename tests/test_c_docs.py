@@ -10,7 +10,7 @@ from pathlib import Path
 from test_c_harness import ROOT, build, need
 
 import pnl
-from pnl.compiler.cgen import generate_c
+from pnl.compiler.c.cgen import generate_c
 
 DOC = ROOT / "docs" / "c.md"
 

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import pytest
 
-from pnl.compiler.c_driver import generate_driver
-from pnl.compiler.cgen import generate_c
+from pnl.compiler.c.c_driver import generate_driver
+from pnl.compiler.c.cgen import generate_c
 from pnl.ir import HostCall, HostRole, Net, Transition
 from pnl.runtime.errors import SimulationError, ZenoError
 from pnl.runtime.host import Host
@@ -111,7 +111,7 @@ def run_c(
 
 
 class ProtocolHost(Host):
-    """The driver's host protocol in Python (see :mod:`pnl.compiler.c_driver`)."""
+    """The driver's host protocol in Python (see :mod:`pnl.compiler.c.c_driver`)."""
 
     def __init__(self, schedule: Schedule) -> None:
         self.schedule = list(schedule)

@@ -18,9 +18,9 @@ from pathlib import Path
 import pytest
 
 from pnl.build import NetBuilder
-from pnl.compiler.c_driver import generate_driver
-from pnl.compiler.c_reserved import KEYWORDS, driver_names, hooks_members, support_names
-from pnl.compiler.cgen import generate_c, write_c
+from pnl.compiler.c.c_driver import generate_driver
+from pnl.compiler.c.c_reserved import KEYWORDS, driver_names, hooks_members, support_names
+from pnl.compiler.c.cgen import generate_c, write_c
 from pnl.diagnostics import PnlError
 from pnl.ir import HostCall, HostRole, Timing, TimingKind
 

@@ -13,7 +13,7 @@ import pytest
 from test_c_harness import ROOT, build, need
 
 import pnl
-from pnl.compiler.cgen import generate_c
+from pnl.compiler.c.cgen import generate_c
 from pnl.ir import Net
 
 DUAL = ROOT / "models" / "dual_arm"

@@ -19,8 +19,8 @@ import pytest
 from test_c_harness import build
 
 from pnl.build import NetBuilder
-from pnl.compiler.cgen import generate_c
-from pnl.compiler.cview import build_view
+from pnl.compiler.c.cgen import generate_c
+from pnl.compiler.c.cview import build_view
 from pnl.ir import Net, Timing, TimingKind
 
 pytestmark = pytest.mark.slow  # builds and runs C under sanitizers

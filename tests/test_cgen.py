@@ -16,11 +16,11 @@ from test_c_harness import ROOT
 import pnl
 from pnl.build import NetBuilder
 from pnl.cli import main
-from pnl.compiler.c_fire import CChange
-from pnl.compiler.c_text import c_string
-from pnl.compiler.cgen import SUPPORT_FILES as SUPPORT
-from pnl.compiler.cgen import generate_c
-from pnl.compiler.cview import build_view, uint_type
+from pnl.compiler.c.c_fire import CChange
+from pnl.compiler.c.c_text import c_string
+from pnl.compiler.c.cgen import SUPPORT_FILES as SUPPORT
+from pnl.compiler.c.cgen import generate_c
+from pnl.compiler.c.cview import build_view, uint_type
 from pnl.frontend import is_library
 from pnl.ir import HostCall, HostRole, Net, Timing, TimingKind
 from pnl.irjson import net_to_json
@@ -268,7 +268,7 @@ def _mixed(n: int) -> Net:
 def test_firing_code_choice() -> None:
     """auto: inline for small nets, one function a shape for large regular ones, the table
     walk for large irregular ones."""
-    from pnl.compiler.cview import INLINE_MAX_TRANSITIONS, SHAPED_MAX_FUNCTIONS
+    from pnl.compiler.c.cview import INLINE_MAX_TRANSITIONS, SHAPED_MAX_FUNCTIONS
 
     small, large = _chain(INLINE_MAX_TRANSITIONS), _chain(INLINE_MAX_TRANSITIONS + 1)
     assert build_view(small).firing_mode == "inline"
@@ -328,7 +328,7 @@ def _crowded(name: str, n_shared: int) -> Net:
     """As many transitions as the straight-line code takes conditions on a place, each
     taking and giving back a token of every one of ``n_shared`` shared places and its own
     weight of its own place (weights are part of a shape: each transition its own)."""
-    from pnl.compiler.c_fire import MAX_INLINE_DEPENDENTS
+    from pnl.compiler.c.c_fire import MAX_INLINE_DEPENDENTS
 
     b = NetBuilder(name)
     shared = {f"S{k}": 1 for k in range(n_shared)}
@@ -348,8 +348,8 @@ def _crowded(name: str, n_shared: int) -> Net:
 def test_auto_does_not_inline_code_that_grows_too_big() -> None:
     """Few transitions, but each production re-checks many transitions with long tests
     (as many on each shared place as the straight-line code takes before the table walk)."""
-    from pnl.compiler.c_fire import MAX_INLINE_DEPENDENTS, code_weight
-    from pnl.compiler.cview import MAX_CODE_WEIGHT
+    from pnl.compiler.c.c_fire import MAX_INLINE_DEPENDENTS, code_weight
+    from pnl.compiler.c.cview import MAX_CODE_WEIGHT
 
     net = _crowded("heavy", 40)
     inline = build_view(net, firing_code="inline")
@@ -369,8 +369,8 @@ def test_auto_falls_back_to_the_walk_for_crowded_places() -> None:
     """Shaped code too big with straight-line tests for the 16 conditions on each shared
     place: ``auto`` retries with the table walk from 8 conditions on, and keeps shaped code
     (smaller, one walk call a change of a shared place) rather than the walk for all."""
-    from pnl.compiler.c_fire import FEW_INLINE_DEPENDENTS, MAX_INLINE_DEPENDENTS, code_weight
-    from pnl.compiler.cview import MAX_CODE_WEIGHT
+    from pnl.compiler.c.c_fire import FEW_INLINE_DEPENDENTS, MAX_INLINE_DEPENDENTS, code_weight
+    from pnl.compiler.c.cview import MAX_CODE_WEIGHT
 
     net = _crowded("crowd", 10)
     assert FEW_INLINE_DEPENDENTS < MAX_INLINE_DEPENDENTS
@@ -393,7 +393,7 @@ def test_shaped_code_merges_transitions_that_differ_in_where_they_stand() -> Non
     (straight-line tests, no table walk): the own bit is written from the rank r, and the
     own re-check comes first, so the order of the dependents (where each transition
     stands among them) does not split shapes."""
-    from pnl.compiler.c_fire import MAX_INLINE_DEPENDENTS
+    from pnl.compiler.c.c_fire import MAX_INLINE_DEPENDENTS
 
     b = NetBuilder("heavy")
     shared = {f"S{k}": 1 for k in range(10)}
@@ -513,7 +513,7 @@ def test_cli_compile_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
 def test_cli_compile_survives_a_failing_bound_analysis(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import pnl.compiler.c_bounds as c_bounds
+    import pnl.compiler.c.c_bounds as c_bounds
 
     def broken(*_args: object) -> list[int | None]:
         raise RuntimeError("boom")

@@ -17,8 +17,8 @@ import pytest
 from conftest import CORPUS
 
 from pnl.cli import main
-from pnl.compiler.pnml_read import load_pnml
-from pnl.compiler.verify import Options, replay, verify
+from pnl.compiler.analysis.verify import Options, replay, verify
+from pnl.compiler.formats.pnml_read import load_pnml
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -165,8 +165,8 @@ def test_kanban_n_pools(n: int, edges: int) -> None:
     """The MCC Kanban model with its four pool places set to N (corpus README)."""
     import dataclasses
 
-    from pnl.compiler.invariants import invariants
-    from pnl.compiler.statespace import Budget, compile_net, explore
+    from pnl.compiler.analysis.invariants import invariants
+    from pnl.compiler.analysis.statespace import Budget, compile_net, explore
 
     net = load_pnml(str(CORPUS / "mcc" / "Kanban-PT-00005" / "model.pnml"))
     places = tuple(dataclasses.replace(p, initial=n if p.initial else 0) for p in net.places)

@@ -1,4 +1,4 @@
-"""Coverability (``pnl.compiler.coverability``) against the firing rule of ``pnl.firing``.
+"""Coverability (``pnl.compiler.analysis.coverability``) against the firing rule of ``pnl.firing``.
 
 * Without inhibitor arcs and capacities it is Karp-Miller, exact: on a net whose plain
   breadth-first search ends, it reports no unbounded place and the bound of every place is
@@ -14,7 +14,7 @@ from __future__ import annotations
 from builders import reference_space, untimed_nets
 from hypothesis import HealthCheck, given, settings
 
-from pnl.compiler.coverability import coverability
+from pnl.compiler.analysis.coverability import coverability
 from pnl.firing import capacities, fire, is_enabled
 from pnl.ir import Marking, Net
 

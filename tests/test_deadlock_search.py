@@ -1,4 +1,4 @@
-"""Both reductions together (``pnl.compiler.deadlock_search``): a reachable deadlock is
+"""Both reductions together (``pnl.compiler.analysis.deadlock_search``): a reachable deadlock is
 found iff the plain search on ``pnl.firing`` finds one, and its witness, lifted back from
 the structurally reduced net, replays on the original net to a dead marking."""
 
@@ -7,9 +7,9 @@ from __future__ import annotations
 from builders import reference_space, untimed_nets
 from hypothesis import HealthCheck, given, settings
 
-from pnl.compiler.deadlock_search import find_deadlock
-from pnl.compiler.statespace import Budget, compile_net
-from pnl.compiler.verify import replay
+from pnl.compiler.analysis.deadlock_search import find_deadlock
+from pnl.compiler.analysis.statespace import Budget, compile_net
+from pnl.compiler.analysis.verify import replay
 from pnl.firing import capacities, is_enabled
 from pnl.ir import Net
 

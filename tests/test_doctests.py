@@ -28,7 +28,7 @@ MODULES = modules()
 def test_every_package_is_walked() -> None:
     for name in PACKAGES[:3]:  # pnl.stdlib holds .pnl files only
         assert any(m.startswith(name + ".") for m in MODULES), name
-    assert {"pnl.compiler.verify", "pnl.runtime.simulator", "pnl.dump"} <= set(MODULES)
+    assert {"pnl.compiler.analysis.verify", "pnl.runtime.simulator", "pnl.dump"} <= set(MODULES)
 
 
 @pytest.mark.parametrize("name", MODULES)

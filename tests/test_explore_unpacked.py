@@ -1,6 +1,6 @@
 """The explorer on nets without P-invariant bounds: fields that widen, thin BFS layers.
 
-The thin step (:mod:`pnl.compiler.thin`) must give the vector step's state space state for
+The thin step (:mod:`pnl.compiler.analysis.thin`) must give the vector step's state space state for
 state; both must agree with a plain breadth-first search on :mod:`pnl.firing` (the first
 markings in BFS order under a state budget, the whole space of bounded nets that no
 P-invariant bounds), and find the same dead markings.
@@ -16,8 +16,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from pnl.build import NetBuilder
-from pnl.compiler.statespace import Budget, StateSpace, VectorExplorer, compile_net, explore
-from pnl.compiler.verify import Options, replay, verify
+from pnl.compiler.analysis.statespace import (
+    Budget,
+    StateSpace,
+    VectorExplorer,
+    compile_net,
+    explore,
+)
+from pnl.compiler.analysis.verify import Options, replay, verify
 from pnl.firing import capacities, fire, is_enabled
 from pnl.ir import Net
 
@@ -193,7 +199,7 @@ def test_verdicts_on_a_thin_unbounded_net() -> None:
 def test_the_dict_level_moves_to_the_sorted_levels_when_full(monkeypatch) -> None:  # type: ignore[no-untyped-def]
     """A small ``FRESH_MAX`` forces the moves between the index levels on every path (and a
     small ``LINKS_MAX`` the hand-over of the BFS links)."""
-    from pnl.compiler import statespace, thin
+    from pnl.compiler.analysis import statespace, thin
 
     monkeypatch.setattr(statespace._Index, "FRESH_MAX", 8)
     monkeypatch.setattr(thin.ThinStep, "LINKS_MAX", 5)

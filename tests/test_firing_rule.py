@@ -8,8 +8,8 @@ from builders import reference_space, untimed_nets
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from pnl.compiler.coverability import coverability
-from pnl.compiler.statespace import compile_net
+from pnl.compiler.analysis.coverability import coverability
+from pnl.compiler.analysis.statespace import compile_net
 from pnl.firing import capacities, fire, is_enabled, rule, rules, zero_time
 from pnl.ir import IMMEDIATE, Net, Timing, TimingKind
 from pnl.runtime.kernels import Kernels

@@ -368,7 +368,7 @@ def test_fast_lexer_agrees_with_lark_on_formulas() -> None:
 
 
 def test_flat_pnl_writer_keeps_formulas() -> None:
-    from pnl.compiler.pnl_writer import write_pnl
+    from pnl.compiler.formats.pnl_writer import write_pnl
 
     net = pnl.loads(MODEL, "m.pnl")
     again = pnl.loads(write_pnl(net), "flat.pnl")
@@ -403,8 +403,8 @@ def test_quoted_names() -> None:
 def test_mcc_formulas_as_text_parse_back(corpus: object, model: str, exam: str) -> None:
     from pathlib import Path
 
-    from pnl.compiler.mcc_xml import read_properties
-    from pnl.compiler.pnml_read import read_pnml_ids
+    from pnl.compiler.formats.mcc_xml import read_properties
+    from pnl.compiler.formats.pnml_read import read_pnml_ids
 
     d = Path(str(corpus)) / "mcc" / model
     net, ids = read_pnml_ids(str(d / "model.pnml"))

@@ -292,9 +292,9 @@ UNBOUNDED = """net Unb {
 """
 PEAK = """
 import sys
-import pnl, pnl.cli, pnl.compiler.verify
-from pnl.compiler.memory import peak_rss_bytes
-from pnl.compiler.verify import Options, verify
+import pnl, pnl.cli, pnl.compiler.analysis.verify
+from pnl.compiler.analysis.memory import peak_rss_bytes
+from pnl.compiler.analysis.verify import Options, verify
 net = pnl.load(sys.argv[1])
 base = peak_rss_bytes()
 report = verify(net, Options(max_states=10**8, max_bytes=int(sys.argv[2]) * 10**6))

@@ -12,7 +12,7 @@
 
 Every ``import`` statement counts, at any depth (a lazy import inside a function is a
 dependency too); the one exception is the notebook display hook ``Net._repr_svg_``, which
-draws with ``pnl.compiler.dot`` when a notebook asks.
+draws with ``pnl.compiler.formats.dot`` when a notebook asks.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ FOLDERS = {
 APPLICATION = ("pnl.cli", "pnl.commands")
 PARSER = ("pnl.parser", "pnl.frontend", "pnl.grammar", "lark")
 # (importing module, imported module): the documented exceptions
-ALLOWED = {("pnl.ir", "pnl.compiler.dot")}
+ALLOWED = {("pnl.ir", "pnl.compiler.formats.dot")}
 
 
 def _modules() -> dict[str, Path]:
@@ -68,7 +68,7 @@ def _imports(name: str, path: Path) -> set[str]:
 def layer(module: str) -> str:
     """``"application"``, ``"compiler"``, ``"runtime"`` or ``"core"``.
 
-    >>> layer("pnl.commands.verify"), layer("pnl.compiler.dot"), layer("pnl.ir")
+    >>> layer("pnl.commands.verify"), layer("pnl.compiler.formats.dot"), layer("pnl.ir")
     ('application', 'compiler', 'core')
     """
     if any(module == a or module.startswith(a + ".") for a in APPLICATION):
@@ -84,7 +84,9 @@ def _under(module: str, prefix: str) -> bool:
 
 
 def test_the_modules_are_found() -> None:
-    assert {"pnl.ir", "pnl.compiler.verify", "pnl.runtime.simulator", "pnl.cli"} <= set(MODULES)
+    assert {"pnl.ir", "pnl.compiler.analysis.verify", "pnl.runtime.simulator", "pnl.cli"} <= set(
+        MODULES
+    )
 
 
 def violations(name: str, path: Path) -> list[str]:
@@ -128,8 +130,12 @@ def test_the_check_sees_violations(tmp_path: Path) -> None:
         "pnl.runtime",
         "pnl.runtime.Simulator",
     ]
-    path.write_text("import lark\nfrom pnl.compiler import dot\nfrom pnl import ir\n")
-    assert violations("pnl.runtime.bad", path) == ["lark", "pnl.compiler", "pnl.compiler.dot"]
+    path.write_text("import lark\nfrom pnl.compiler.formats import dot\nfrom pnl import ir\n")
+    assert violations("pnl.runtime.bad", path) == [
+        "lark",
+        "pnl.compiler.formats",
+        "pnl.compiler.formats.dot",
+    ]
     path.write_text("from pnl.runtime import trace\nfrom pnl.commands import load\n")
     assert violations("pnl.compiler.bad", path) == [
         "pnl.commands",

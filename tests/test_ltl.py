@@ -1,4 +1,4 @@
-"""The LTL checker (:mod:`pnl.compiler.ltl`) on random small nets (weights, inhibitor arcs,
+"""The LTL checker (:mod:`pnl.compiler.analysis.ltl`) on random small nets (weights, inhibitor arcs,
 deadlocks) with random formulas: cross-checks between formulations, a brute-force search
 for counterexample lassos over a networkx graph, and every witness replayed."""
 
@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from ltl_words import formulas, lasso_truth
 
 from pnl.build import NetBuilder
-from pnl.compiler.ltl import (
+from pnl.compiler.analysis.ltl import (
     STUTTER,
     Lasso,
     Limits,
@@ -22,7 +22,7 @@ from pnl.compiler.ltl import (
     propositions,
     state_truth,
 )
-from pnl.compiler.statespace import Budget, StateSpace, compile_net, explore
+from pnl.compiler.analysis.statespace import Budget, StateSpace, compile_net, explore
 from pnl.ir import Compare, Net, evaluate
 from pnl.temporal import (
     All,

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 from ltl_corpus import ltl_queries, model_space
 
-from pnl.compiler.ltl import check_ltl
+from pnl.compiler.analysis.ltl import check_ltl
 
 MODELS = [
     "Eratosthenes-PT-010",

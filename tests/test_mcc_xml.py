@@ -7,15 +7,15 @@ from pathlib import Path
 
 import pytest
 
-from pnl.compiler.mcc_oracle import oracle_path, read_oracle, read_oracle_text
-from pnl.compiler.mcc_xml import (
+from pnl.compiler.formats.mcc_oracle import oracle_path, read_oracle, read_oracle_text
+from pnl.compiler.formats.mcc_xml import (
     examination,
     loads_properties,
     oracle_labels,
     read_labelled_properties,
     read_properties,
 )
-from pnl.compiler.pnml_read import loads_pnml, read_pnml_ids
+from pnl.compiler.formats.pnml_read import loads_pnml, read_pnml_ids
 from pnl.diagnostics import PnlError
 from pnl.ir import Compare, Net
 from pnl.temporal import (

@@ -11,7 +11,7 @@ import pytest
 
 import pnl
 from pnl.cli import main
-from pnl.compiler.dot import render, to_dot
+from pnl.compiler.formats.dot import render, to_dot
 from pnl.dump import dump
 from pnl.frontend import is_library
 

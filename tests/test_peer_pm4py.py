@@ -14,7 +14,7 @@ import random
 import pytest
 
 from pnl.build import NetBuilder
-from pnl.compiler.verify import Options, Report, replay, verify
+from pnl.compiler.analysis.verify import Options, Report, replay, verify
 from pnl.ir import Net
 
 pm4py = pytest.importorskip("pm4py")

@@ -9,9 +9,9 @@ from hypothesis import strategies as st
 import pnl
 from pnl.build import NetBuilder
 from pnl.cli import main
-from pnl.compiler.pnl_writer import KEYWORDS, mangle_all, write_pnl
-from pnl.compiler.pnml_read import loads_pnml
-from pnl.compiler.pnml_write import write_pnml
+from pnl.compiler.formats.pnl_writer import KEYWORDS, mangle_all, write_pnl
+from pnl.compiler.formats.pnml_read import loads_pnml
+from pnl.compiler.formats.pnml_write import write_pnml
 from pnl.diagnostics import PnlError
 from pnl.ir import HostRole, Net, Timing, TimingKind
 

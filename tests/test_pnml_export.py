@@ -19,11 +19,11 @@ from hypothesis import strategies as st
 import pnl
 from pnl.build import NetBuilder
 from pnl.cli import main
-from pnl.compiler.mcc_write import write_mcc_properties
-from pnl.compiler.pnml_encode import PlainNet, encode
-from pnl.compiler.pnml_read import loads_pnml
-from pnl.compiler.pnml_write import DIALECTS, write_pnml
-from pnl.compiler.verify import Options, Report, verify
+from pnl.compiler.analysis.verify import Options, Report, verify
+from pnl.compiler.formats.mcc_write import write_mcc_properties
+from pnl.compiler.formats.pnml_encode import PlainNet, encode
+from pnl.compiler.formats.pnml_read import loads_pnml
+from pnl.compiler.formats.pnml_write import DIALECTS, write_pnml
 from pnl.frontend import is_library
 from pnl.ir import HostRole, Net, Predicate, Timing, TimingKind
 
@@ -355,7 +355,7 @@ def test_every_dialect_reads_back(net: Net, dialect: str, timed: bool) -> None:
             (t.pre, t.post, t.inhibit, t.read, t.timing) for t in net.transitions
         ]
     else:  # the timed abstraction comes back as the abstraction (its capacities restored)
-        from pnl.compiler.abstraction import abstract
+        from pnl.compiler.analysis.abstraction import abstract
 
         abs_net = abstract(net).net
         assert [(p.name, p.capacity) for p in back.places] == [
@@ -512,7 +512,7 @@ def test_pm4py_is_asked_something() -> None:
 
 # ---------------------------------------------------------------- the MCC file read back
 
-mcc_xml = pytest.importorskip("pnl.compiler.mcc_xml")
+mcc_xml = pytest.importorskip("pnl.compiler.formats.mcc_xml")
 
 
 def _holds(f: object, m: Marking, dead: bool) -> bool:
@@ -536,10 +536,10 @@ def _holds(f: object, m: Marking, dead: bool) -> bool:
 
 @pytest.mark.parametrize("path", [m for m in MODELS if m not in LARGE_UNTIMED])
 def test_mcc_reader_reads_the_questions_back(path: str, tmp_path: Path) -> None:
-    """The MCC reader (``pnl.compiler.mcc_xml``) reads the exported questions, against the
+    """The MCC reader (``pnl.compiler.formats.mcc_xml``) reads the exported questions, against the
     exported net, and they have pnl's answers on pnl's state space."""
     from pnl import temporal as T
-    from pnl.compiler.pnml_read import read_pnml_ids
+    from pnl.compiler.formats.pnml_read import read_pnml_ids
 
     net = pnl.load(str(ROOT / path))
     (tmp_path / "x.pnml").write_text(write_pnml(net)[0])
@@ -697,7 +697,7 @@ def test_published_nets_survive_the_export(row: dict[str, str]) -> None:
     reader finds the published numbers of markings, edges and dead markings."""
     from conftest import CORPUS
 
-    from pnl.compiler.pnml_read import load_pnml
+    from pnl.compiler.formats.pnml_read import load_pnml
 
     net = load_pnml(str(CORPUS / "tapaal" / row["folder"] / row["net"] / "model.pnml"))
     states, edges, dead = Plain(write_pnml(net)[0]).explore(int(row["states"]))

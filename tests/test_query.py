@@ -1,4 +1,4 @@
-"""The query engine (:mod:`pnl.compiler.query`) and ``pnlc verify --query/--queries``."""
+"""The query engine (:mod:`pnl.compiler.analysis.query`) and ``pnlc verify --query/--queries``."""
 
 from __future__ import annotations
 
@@ -10,13 +10,13 @@ import pytest
 import pnl
 from pnl.build import NetBuilder
 from pnl.cli import main
-from pnl.compiler.abstraction import abstract
-from pnl.compiler.atoms import AtomContext
-from pnl.compiler.mcc_oracle import oracle_path, read_oracle
-from pnl.compiler.query import QueryOptions, check_queries, starts_of
-from pnl.compiler.reach import ReachGoal, search
-from pnl.compiler.statespace import compile_net
-from pnl.compiler.verify import replay, verify
+from pnl.compiler.analysis.abstraction import abstract
+from pnl.compiler.analysis.atoms import AtomContext
+from pnl.compiler.analysis.query import QueryOptions, check_queries, starts_of
+from pnl.compiler.analysis.reach import ReachGoal, search
+from pnl.compiler.analysis.statespace import compile_net
+from pnl.compiler.analysis.verify import replay, verify
+from pnl.compiler.formats.mcc_oracle import oracle_path, read_oracle
 from pnl.formula import parse_query
 from pnl.ir import Compare, Net, Timing, TimingKind
 from pnl.temporal import Atom, Exists, Finally, Query

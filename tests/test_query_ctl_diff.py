@@ -4,7 +4,7 @@ Random small nets (weights, inhibitor and read arcs, capacities) and random CTL 
 (every operator of :mod:`pnl.temporal` under ``A`` and ``E``).  The reference builds the
 reachability graph with :mod:`pnl.firing` into networkx and evaluates each operator by its
 textbook fixpoint on sets of nodes, over maximal paths (a path ends in a deadlock):
-it shares no code with :mod:`pnl.compiler.ctl`, which reduces everything to ``EX``, ``EU``
+it shares no code with :mod:`pnl.compiler.analysis.ctl`, which reduces everything to ``EX``, ``EU``
 and ``EG``.  Every witness the engine gives must replay on the net.
 """
 
@@ -17,8 +17,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from pnl.build import NetBuilder
-from pnl.compiler.query import QueryOptions, check_queries
-from pnl.compiler.verify import replay
+from pnl.compiler.analysis.query import QueryOptions, check_queries
+from pnl.compiler.analysis.verify import replay
 from pnl.firing import fire, is_enabled
 from pnl.ir import Compare, Net
 from pnl.temporal import (

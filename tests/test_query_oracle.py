@@ -19,10 +19,10 @@ from pathlib import Path
 import pytest
 from conftest import CORPUS
 
-from pnl.compiler.mcc_oracle import oracle_path, read_oracle
-from pnl.compiler.mcc_xml import read_labelled_properties, read_properties
-from pnl.compiler.pnml_read import load_pnml, read_pnml_ids
-from pnl.compiler.query import QueryOptions, check_queries
+from pnl.compiler.analysis.query import QueryOptions, check_queries
+from pnl.compiler.formats.mcc_oracle import oracle_path, read_oracle
+from pnl.compiler.formats.mcc_xml import read_labelled_properties, read_properties
+from pnl.compiler.formats.pnml_read import load_pnml, read_pnml_ids
 
 EXAMS = ["ReachabilityCardinality", "ReachabilityFireability", "UpperBounds", "CTLCardinality"]
 MAX_STATES = 10_000

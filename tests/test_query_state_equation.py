@@ -23,10 +23,7 @@ from test_abstraction import random_timed_net
 from test_state_equation import random_formula
 
 from pnl.build import NetBuilder
-from pnl.compiler.mcc_oracle import oracle_path, read_oracle
-from pnl.compiler.mcc_xml import read_labelled_properties
-from pnl.compiler.pnml_read import load_pnml
-from pnl.compiler.query import (
+from pnl.compiler.analysis.query import (
     QueryOptions,
     QueryResult,
     check_queries,
@@ -34,9 +31,12 @@ from pnl.compiler.query import (
     on_abstraction,
     prepare,
 )
-from pnl.compiler.state_equation import INFEASIBLE, max_tokens, may_reach
-from pnl.compiler.statespace import Budget, explore
-from pnl.compiler.verify import Options, verify
+from pnl.compiler.analysis.state_equation import INFEASIBLE, max_tokens, may_reach
+from pnl.compiler.analysis.statespace import Budget, explore
+from pnl.compiler.analysis.verify import Options, verify
+from pnl.compiler.formats.mcc_oracle import oracle_path, read_oracle
+from pnl.compiler.formats.mcc_xml import read_labelled_properties
+from pnl.compiler.formats.pnml_read import load_pnml
 from pnl.ir import Compare, HostRole, Net
 from pnl.temporal import All, Atom, Exists, Finally, Globally, Query
 

@@ -1,4 +1,4 @@
-"""Structural reductions (pnl.compiler.reduce) against full explorations of the original.
+"""Structural reductions (pnl.compiler.analysis.reduce) against full explorations of the original.
 
 Random nets (weights, inhibitor and read arcs, capacities, chains that the agglomerations
 fuse): every reachable marking of the reduced net, reached by a shortest path, lifts to a
@@ -25,9 +25,9 @@ from hypothesis import HealthCheck, assume, given, note, settings
 from hypothesis import strategies as st
 
 from pnl.build import NetBuilder
-from pnl.compiler.pnml_read import load_pnml
-from pnl.compiler.reduce import Preserve, Reduction, reduce, reduce_for_query
-from pnl.compiler.statespace import Budget, compile_net, explore
+from pnl.compiler.analysis.reduce import Preserve, Reduction, reduce, reduce_for_query
+from pnl.compiler.analysis.statespace import Budget, compile_net, explore
+from pnl.compiler.formats.pnml_read import load_pnml
 from pnl.firing import capacities, enabled_transitions, fire, is_enabled, replay
 from pnl.ir import Compare, Net
 from pnl.temporal import And, Atom, Deadlock, Exists, Finally, Fireable, Query

@@ -2,7 +2,8 @@
 
 Every ReachabilityCardinality, ReachabilityFireability, UpperBounds and CTLCardinality
 formula of the MCC corpus models with fewer than 10,000 markings, and every TAPAAL test query
-(inhibitor arcs, weights), asked of the net that :func:`pnl.compiler.reduce.reduce_for_query`
+(inhibitor arcs, weights), asked of the net that
+:func:`pnl.compiler.analysis.reduce.reduce_for_query`
 made for it: the answer must be the oracle's, and a witness, lifted, must replay on the
 original net (for a reachability query, ending in a marking that decides it there too).
 """
@@ -16,13 +17,13 @@ from pathlib import Path
 import pytest
 from conftest import CORPUS
 
-from pnl.compiler.mcc_oracle import oracle_path, read_oracle
-from pnl.compiler.mcc_xml import read_labelled_properties, read_properties
-from pnl.compiler.pnml_read import load_pnml, read_pnml_ids
-from pnl.compiler.predicates import holds_on
-from pnl.compiler.query import QueryResult, check_queries
-from pnl.compiler.reduce import reduce_for_query
-from pnl.compiler.statespace import Budget, compile_net, explore
+from pnl.compiler.analysis.predicates import holds_on
+from pnl.compiler.analysis.query import QueryResult, check_queries
+from pnl.compiler.analysis.reduce import reduce_for_query
+from pnl.compiler.analysis.statespace import Budget, compile_net, explore
+from pnl.compiler.formats.mcc_oracle import oracle_path, read_oracle
+from pnl.compiler.formats.mcc_xml import read_labelled_properties, read_properties
+from pnl.compiler.formats.pnml_read import load_pnml, read_pnml_ids
 from pnl.firing import enabled_transitions, replay
 from pnl.ir import Net
 from pnl.temporal import Atom, Deadlock, Fireable, Formula, Not, Query, reachability

@@ -1,5 +1,5 @@
 """One replay (``pnl.firing.replay_sequence``) behind every witness check: the structured
-result, the abstraction's rule (``pnl.compiler.replay``), and ``pnlc verify --replay`` /
+result, the abstraction's rule (``pnl.compiler.analysis.replay``), and ``pnlc verify --replay`` /
 ``pnlc run --replay`` agreeing on the failing step and the exit code."""
 
 from __future__ import annotations
@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 
 import pnl
-import pnl.compiler.replay as compiler_replay
-import pnl.compiler.verify as verify
+import pnl.compiler.analysis.replay as compiler_replay
+import pnl.compiler.analysis.verify as verify
 from pnl.cli import main
 from pnl.firing import (
     NOT_ENABLED,

@@ -41,7 +41,7 @@ TAPAAL = [r for r in _rows(CORPUS / "tapaal" / "ANSWERS.tsv") if r["folder"] == 
 
 
 def _load(path: Path) -> Net:
-    from pnl.compiler.pnml_read import load_pnml
+    from pnl.compiler.formats.pnml_read import load_pnml
 
     if not path.is_file():
         pytest.skip(f"{path} is not in the corpus")

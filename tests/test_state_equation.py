@@ -15,8 +15,8 @@ import pytest
 from test_abstraction import random_timed_net
 
 from pnl.build import NetBuilder
-from pnl.compiler.state_equation import FEASIBLE, INFEASIBLE, max_tokens, may_reach
-from pnl.compiler.verify import Options, verify
+from pnl.compiler.analysis.state_equation import FEASIBLE, INFEASIBLE, max_tokens, may_reach
+from pnl.compiler.analysis.verify import Options, verify
 from pnl.firing import is_enabled
 from pnl.ir import Compare, Net
 from pnl.temporal import And, Atom, Const, Deadlock, Fireable, Formula, Not, Or

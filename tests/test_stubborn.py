@@ -1,4 +1,4 @@
-"""Stubborn sets (:mod:`pnl.compiler.stubborn`) keep every deadlock.
+"""Stubborn sets (:mod:`pnl.compiler.analysis.stubborn`) keep every deadlock.
 
 The reduced exploration must find exactly the dead markings of the full one (the
 deadlock-preservation theorem), with ``keys="sure"`` the stuck markings too, and witnesses
@@ -25,11 +25,11 @@ from hypothesis import strategies as st
 from pnl import load
 from pnl.build import NetBuilder
 from pnl.cli import main
-from pnl.compiler.pnml_read import load_pnml
-from pnl.compiler.query import QueryOptions, check_queries
-from pnl.compiler.statespace import Budget, StateSpace, compile_net, explore
-from pnl.compiler.stubborn import Stubborn, explore_reduced
-from pnl.compiler.verify import Options, replay, verify
+from pnl.compiler.analysis.query import QueryOptions, check_queries
+from pnl.compiler.analysis.statespace import Budget, StateSpace, compile_net, explore
+from pnl.compiler.analysis.stubborn import Stubborn, explore_reduced
+from pnl.compiler.analysis.verify import Options, replay, verify
+from pnl.compiler.formats.pnml_read import load_pnml
 from pnl.formula import parse_query
 from pnl.ir import Net
 

@@ -1,4 +1,4 @@
-"""Reachability-preserving stubborn sets (:mod:`pnl.compiler.stubborn_reach`).
+"""Reachability-preserving stubborn sets (:mod:`pnl.compiler.analysis.stubborn_reach`).
 
 A target is reachable in the reduced space exactly when a marking of the full reachability
 set (the plain search on :mod:`pnl.firing`) satisfies it, and the reduced witness replays
@@ -19,11 +19,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from pnl import load, loads
-from pnl.compiler.atoms import AtomContext
-from pnl.compiler.query import QueryOptions, check_queries
-from pnl.compiler.reach import ReachGoal
-from pnl.compiler.statespace import compile_net
-from pnl.compiler.stubborn_reach import ReachStubborn, search_reduced
+from pnl.compiler.analysis.atoms import AtomContext
+from pnl.compiler.analysis.query import QueryOptions, check_queries
+from pnl.compiler.analysis.reach import ReachGoal
+from pnl.compiler.analysis.statespace import compile_net
+from pnl.compiler.analysis.stubborn_reach import ReachStubborn, search_reduced
 from pnl.firing import capacities, fire, is_enabled
 from pnl.formula import parse_query
 from pnl.ir import Compare, Net
@@ -178,7 +178,7 @@ def test_safety_only_gives_the_verdicts_of_the_full_space(untimed: bool) -> None
     answered on reduced spaces equal the answers on the full space; witnesses replay."""
     from builders import random_model
 
-    from pnl.compiler.verify import Options, replay, verify
+    from pnl.compiler.analysis.verify import Options, replay, verify
 
     compared = 0
     for seed in range(60):
@@ -203,7 +203,7 @@ def test_safety_only_gives_the_verdicts_of_the_full_space(untimed: bool) -> None
 def test_robot3_safety_on_a_few_percent_of_the_markings() -> None:
     """Deadlock freedom and the three declared properties of Robot 3 (whose full space has
     2,818,008 markings) with at most 5 % of them stored in all."""
-    from pnl.compiler.verify import Options, verify
+    from pnl.compiler.analysis.verify import Options, verify
 
     r = verify(load("models/dual_arm/robot3.pnl"), Options(safety_only=True))
     assert [v.status for _, _, v in r.properties] == ["holds"] * 4

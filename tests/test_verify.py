@@ -12,11 +12,11 @@ import pytest
 import pnl
 from pnl.build import NetBuilder
 from pnl.cli import main
-from pnl.compiler.abstraction import abstract
-from pnl.compiler.coverability import coverability
-from pnl.compiler.invariants import incidence, invariants
-from pnl.compiler.statespace import Budget, compile_net, explore
-from pnl.compiler.verify import Options, replay, verify
+from pnl.compiler.analysis.abstraction import abstract
+from pnl.compiler.analysis.coverability import coverability
+from pnl.compiler.analysis.invariants import incidence, invariants
+from pnl.compiler.analysis.statespace import Budget, compile_net, explore
+from pnl.compiler.analysis.verify import Options, replay, verify
 from pnl.firing import capacities, fire, is_enabled
 from pnl.ir import Net, Timing, TimingKind
 
@@ -67,7 +67,7 @@ def test_explorer_matches_reference_firing_rule(seed: int) -> None:
         ref, edges, dead = reference_bfs(net, 3000)
     except AssertionError:
         pytest.skip("unbounded sample")
-    from pnl.compiler.statespace import VectorExplorer
+    from pnl.compiler.analysis.statespace import VectorExplorer
 
     both = VectorExplorer(loop_max_transitions=0).explore(compile_net(net), Budget())
     ss = explore(compile_net(net), Budget(max_states=5000), explorer=None)
@@ -82,7 +82,7 @@ def test_explorer_matches_reference_firing_rule(seed: int) -> None:
 
 
 def test_small_chunks_give_the_same_space() -> None:
-    from pnl.compiler.statespace import VectorExplorer
+    from pnl.compiler.analysis.statespace import VectorExplorer
 
     net = random_inhibitor_net(3)
     a = explore(compile_net(net))
@@ -94,7 +94,7 @@ def test_small_chunks_give_the_same_space() -> None:
 @pytest.mark.parametrize("seed", range(12))
 def test_paths_are_shortest_across_chunks(seed: int) -> None:
     """Chunks that straddle BFS layers must still give shortest firing sequences."""
-    from pnl.compiler.statespace import VectorExplorer
+    from pnl.compiler.analysis.statespace import VectorExplorer
 
     net = random_inhibitor_net(seed)
     try:
@@ -143,7 +143,7 @@ def test_budget_gives_partial_unknown() -> None:
 @pytest.mark.parametrize("limit", [3, 4, 100, 7000])
 def test_fields_widen_on_demand(limit: int) -> None:
     """A place without a proven bound starts with a 2-bit field and is widened as needed."""
-    from pnl.compiler.statespace import VectorExplorer
+    from pnl.compiler.analysis.statespace import VectorExplorer
 
     b = NetBuilder("widen")
     b.place("A", 1)
@@ -185,7 +185,7 @@ def test_exact_bounds_and_liveness() -> None:
 def test_tarjan_matches_scipy_or_networkx() -> None:
     import networkx as nx
 
-    from pnl.compiler.liveness import _tarjan
+    from pnl.compiler.analysis.liveness import _tarjan
 
     rng = random.Random(7)
     for _ in range(20):

@@ -1,4 +1,4 @@
-"""The verifier as a list of passes (``pnl.compiler.verify.PASSES``): each pass reads only
+"""The verifier as a list of passes (``pnl.compiler.analysis.verify.PASSES``): each pass reads only
 the results of the passes before it, and the verdicts' typed details are what the JSON
 says."""
 
@@ -10,9 +10,9 @@ import pytest
 
 import pnl
 from pnl.build import NetBuilder
-from pnl.compiler.verify import PASSES, Options, report, verify
-from pnl.compiler.verify_context import Context, prepare
-from pnl.compiler.verify_verdict import (
+from pnl.compiler.analysis.verify import PASSES, Options, report, verify
+from pnl.compiler.analysis.verify_context import Context, prepare
+from pnl.compiler.analysis.verify_verdict import (
     HOLDS,
     DeadlockDetail,
     LivenessDetail,

@@ -38,7 +38,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pnl.compiler.animate import write_page
+    from pnl.compiler.pages.animate import write_page
 
     if args.every < 1:
         sys.stderr.write("pnlc animate: error: --every must be at least 1\n")

@@ -66,9 +66,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pnl.compiler.c_bounds import proved_bounds
-    from pnl.compiler.c_driver import generate_driver
-    from pnl.compiler.cgen import generate_c, write_c
+    from pnl.compiler.c.c_bounds import proved_bounds
+    from pnl.compiler.c.c_driver import generate_driver
+    from pnl.compiler.c.cgen import generate_c, write_c
     from pnl.fileio import OutputError, write_text_atomic
     from pnl.irjson import net_to_json
 

@@ -23,7 +23,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pnl.compiler.dot import render, to_dot
+    from pnl.compiler.formats.dot import render, to_dot
 
     net = load_model(args.model, args.net)
     if args.output is None:

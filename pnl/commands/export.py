@@ -9,8 +9,8 @@ import json
 import sys
 
 from pnl.commands.load import load_model
-from pnl.compiler.mcc_write import write_mcc_properties
-from pnl.compiler.pnml_write import DEFAULT_DIALECT, DIALECTS, write_pnml
+from pnl.compiler.formats.mcc_write import write_mcc_properties
+from pnl.compiler.formats.pnml_write import DEFAULT_DIALECT, DIALECTS, write_pnml
 from pnl.exitcodes import Exit
 from pnl.fileio import write_text_atomic
 

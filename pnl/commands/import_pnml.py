@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from pnl.compiler.pnl_writer import write_pnl
-from pnl.compiler.pnml_read import load_pnml
+from pnl.compiler.formats.pnl_writer import write_pnl
+from pnl.compiler.formats.pnml_read import load_pnml
 from pnl.exitcodes import Exit
 from pnl.fileio import write_text_atomic
 

@@ -3,7 +3,7 @@
 Every command that reads a model (``check``, ``dot``, ``verify``, ``run``, ``compile``,
 ``export``) loads it through :func:`load_model`, so they all accept the same inputs:
 
-* ``.pnml`` / ``.xml``: a PNML P/T net through :mod:`pnl.compiler.pnml_read`;
+* ``.pnml`` / ``.xml``: a PNML P/T net through :mod:`pnl.compiler.formats.pnml_read`;
 * ``.json``: the compiled IR of ``pnlc compile --target runtime`` through
   :mod:`pnl.irjson_read` (no parser involved);
 * anything else: a ``.pnl`` model through the front end (:func:`pnl.load`).
@@ -46,7 +46,7 @@ def load_model(path: str, net: str | None = None) -> Net:
     fmt = model_format(path)
     try:
         if fmt == "pnml":
-            from pnl.compiler.pnml_read import load_pnml
+            from pnl.compiler.formats.pnml_read import load_pnml
 
             pnml: Net = load_pnml(path)
             return pnml

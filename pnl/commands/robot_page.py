@@ -38,8 +38,8 @@ def page_of_records(
 ) -> str:
     """The page of a finished run from its net trace ``records`` (header first) and its
     position trace ``positions`` (JSON Lines); ``ValueError`` when they do not fit."""
-    from pnl.compiler.animate import page
-    from pnl.compiler.trace_states import timeline
+    from pnl.compiler.pages.animate import page
+    from pnl.compiler.pages.trace_states import timeline
     from pnl.runtime.robot.view import workspace
 
     tl = timeline(net, records, EVERY)

@@ -151,7 +151,7 @@ def _replay(net: Net, args: argparse.Namespace) -> int:
 def _replay_abstract(net: Net, names: list[str]) -> Replay:
     """A witness with ``T:start`` / ``T:finish`` / ``host:`` steps (``pnlc verify`` on a timed
     or hosted model): replayed with the rule of the verifier's untimed abstraction."""
-    from pnl.compiler.replay import replay_abstract
+    from pnl.compiler.analysis.replay import replay_abstract
 
     result = replay_abstract(net, names)
     if result.reason == UNKNOWN_STEP:

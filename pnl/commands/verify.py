@@ -5,14 +5,15 @@ MODEL is a ``.pnl`` or a ``.pnml`` file.  Exit codes: 0 every checked verdict ho
 error, 3 one is unknown.  ``--format json`` prints one JSON object (see ``docs/verify.md``).
 
 With ``--query FORMULA`` / ``--queries FILE.xml`` (both repeatable) only those queries are
-answered (by :func:`pnl.compiler.query.check_queries`, on the fly where it can), not the full
+answered (by :func:`pnl.compiler.analysis.query.check_queries`, on the fly where it can), not the
+full
 report; the exit code is then 1 if a query is violated, 3 if one is unknown, else 0 (an
 upper bound's value is an answer, not a violation).  ``--format mcc`` prints the contest's
 ``FORMULA <id> TRUE|FALSE|<value>|CANNOT_COMPUTE`` lines (without queries: for the model's
 declared properties).
 
 ``--deadlock-only`` checks deadlock freedom alone, on the stubborn-set reduced state space
-(:mod:`pnl.compiler.stubborn`); ``--no-reduction`` turns the reduction off there, for
+(:mod:`pnl.compiler.analysis.stubborn`); ``--no-reduction`` turns the reduction off there, for
 ``E F deadlock`` queries, and for the report's fallback when the full exploration stops at
 a budget (``docs/verify.md``, "Partial-order reduction").
 """
@@ -29,19 +30,19 @@ from typing import Any
 
 from pnl.commands.load import load_model
 from pnl.commands.replay_input import replay_steps
-from pnl.compiler.invariants import semiflow_text
-from pnl.compiler.mcc_xml import read_properties
-from pnl.compiler.pnml_read import read_pnml_ids
-from pnl.compiler.query import QueryOptions, QueryResult, check_queries
-from pnl.compiler.replay import replay_abstract
-from pnl.compiler.statespace import Progress
-from pnl.compiler.verify import Options, Report, Verdict, verify
-from pnl.compiler.verify_verdict import (
+from pnl.compiler.analysis.invariants import semiflow_text
+from pnl.compiler.analysis.query import QueryOptions, QueryResult, check_queries
+from pnl.compiler.analysis.replay import replay_abstract
+from pnl.compiler.analysis.statespace import Progress
+from pnl.compiler.analysis.verify import Options, Report, Verdict, verify
+from pnl.compiler.analysis.verify_verdict import (
     DeadTransitionsDetail,
     LivenessDetail,
     ReversibilityDetail,
     UnboundedDetail,
 )
+from pnl.compiler.formats.mcc_xml import read_properties
+from pnl.compiler.formats.pnml_read import read_pnml_ids
 from pnl.diagnostics import Diagnostic, PnlError
 from pnl.exitcodes import Exit
 from pnl.firing import UNKNOWN_STEP
@@ -224,7 +225,7 @@ def _options(args: argparse.Namespace) -> Options:
 
 def _witness_page(report: Report, path: str) -> None:
     """``--witness-html``: the page of the first violated verdict's witness."""
-    from pnl.compiler.animate import write_witness_page
+    from pnl.compiler.pages.animate import write_witness_page
 
     try:
         shown = write_witness_page(report, path)

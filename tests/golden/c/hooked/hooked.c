@@ -35,7 +35,7 @@ static const uint8_t hooked_host[4] = {
     1, 0, 2, 0
 };
 
-/* The conditions of the transitions (compiler/c_conds.py), by place quantity: segment 2p is
+/* The conditions of the transitions (compiler/c/c_conds.py), by place quantity: segment 2p is
  * m[p], segment 2p + 1 is m[p] + pending[p].  Segment s's groups are grp_start[s] ..
  * grp_start[s+1]-1, by threshold k: a condition holds while the quantity is >= k (below = 0:
  * pre and read arcs) or < k (below = 1: inhibitor arcs, capacities).  A group's transitions
@@ -161,7 +161,7 @@ static bool hooked_guard(hooked_t *s, uint32_t r)
 /* Each transition has its own start function (and an end function when it can be in flight),
  * with its arcs as constants.  After each change of one place the thresholds of the conditions
  * on it that the change can cross are tested, and only a crossed one updates the counts and
- * bits of the transitions behind it (compiler/c_fire.py). */
+ * bits of the transitions behind it (compiler/c/c_fire.py). */
 /* arm.GO (<builtin>): delay 2 + exp(1.5), priority 2: the end of a firing in flight */
 static int hooked_end_0(hooked_t *s)
 {

@@ -54,7 +54,7 @@ static const uint8_t hooked_post_place[2] = {
 static const uint8_t hooked_post_w[2] = {
     1, 1
 };
-/* The conditions of the transitions (compiler/c_conds.py), by place quantity: segment 2p is
+/* The conditions of the transitions (compiler/c/c_conds.py), by place quantity: segment 2p is
  * m[p], segment 2p + 1 is m[p] + pending[p].  Segment s's groups are grp_start[s] ..
  * grp_start[s+1]-1, by threshold k: a condition holds while the quantity is >= k (below = 0:
  * pre and read arcs) or < k (below = 1: inhibitor arcs, capacities).  A group's transitions

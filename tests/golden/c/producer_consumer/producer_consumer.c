@@ -35,7 +35,7 @@ static const uint8_t producer_consumer_host[5] = {
     0, 0, 0, 0, 0
 };
 
-/* The conditions of the transitions (compiler/c_conds.py), by place quantity: segment 2p is
+/* The conditions of the transitions (compiler/c/c_conds.py), by place quantity: segment 2p is
  * m[p], segment 2p + 1 is m[p] + pending[p].  Segment s's groups are grp_start[s] ..
  * grp_start[s+1]-1, by threshold k: a condition holds while the quantity is >= k (below = 0:
  * pre and read arcs) or < k (below = 1: inhibitor arcs, capacities).  A group's transitions
@@ -136,7 +136,7 @@ static bool producer_consumer_hooks_ok(const producer_consumer_hooks_t *hooks)
 /* Each transition has its own start function (and an end function when it can be in flight),
  * with its arcs as constants.  After each change of one place the thresholds of the conditions
  * on it that the change can cross are tested, and only a crossed one updates the counts and
- * bits of the transitions behind it (compiler/c_fire.py). */
+ * bits of the transitions behind it (compiler/c/c_fire.py). */
 /* PRODUCE (producer_consumer.pnl:10): delay 2, priority 0: the end of a firing in flight */
 static int producer_consumer_end_0(producer_consumer_t *s)
 {
