@@ -62,6 +62,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+from pnl.firing import capacities, rule
 from pnl.ir import Net, Transition
 
 
@@ -82,27 +83,21 @@ class Cond:
 
 
 def transition_conditions(net: Net, t: Transition, token_max: int) -> tuple[Cond, ...] | None:
-    """The conditions of ``t`` that can change, sorted; ``None``: ``t`` is never enabled."""
+    """The conditions of ``t`` that can change, sorted; ``None``: ``t`` is never enabled.
+    Read from the firing rule of :func:`pnl.firing.rule`."""
+    r = rule(t, capacities(net))
     out: list[Cond] = []
-    need: dict[int, int] = {}
-    for p, w in (*t.pre, *t.read):
-        need[p] = max(need.get(p, 0), w)
-    for p, w in need.items():
+    for p, w in r.need:
         if w > token_max:
             return None
         if w > 0:
             out.append(Cond(p, False, w, False))
-    for p, w in t.inhibit:
+    for p, w in r.inhibit:
         if w <= 0:
             return None
         if w <= token_max:
             out.append(Cond(p, False, w, True))
-    pre = dict(t.pre)
-    for p, w in t.post:
-        cap = net.places[p].capacity
-        if cap is None:
-            continue
-        room = cap + pre.get(p, 0) - w  # the largest m + pending that lets t start
+    for p, room in r.room:  # the largest m + pending that lets t start
         if room < 0:
             return None
         if room < 2 * token_max:
