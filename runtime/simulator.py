@@ -30,6 +30,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from pnl.firing import zero_time
 from pnl.ir import HostRole, Net, TimingKind, Transition
 from pnl.runtime.errors import (
     CapacityError,
@@ -622,10 +623,7 @@ def _readers(net: Net) -> list[tuple[int, ...]]:
 def _kind_code(t: Transition) -> int:
     """How :meth:`Simulator._loop` fires ``t``: ``_SINGLE`` (start and finish at once: no
     action and zero time), else the code of its timing kind."""
-    zero_time = t.timing.kind is TimingKind.IMMEDIATE or (
-        t.timing.kind is TimingKind.FIXED and t.timing.delay == 0
-    )
-    if t.action is None and zero_time:
+    if t.action is None and zero_time(t.timing):
         return _SINGLE
     return _KIND_CODE[t.timing.kind]
 
