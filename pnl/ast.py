@@ -8,6 +8,7 @@ place) is decided by the elaborator from the context.
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 
 from pnl.span import Source, Span
@@ -171,11 +172,50 @@ class Refinement:
     span: Span
 
 
+class OptKind(enum.Enum):
+    """The options a transition declaration may carry after its arcs."""
+
+    INHIBIT = "inhibit"
+    READ = "read"
+    DELAY = "delay"
+    PRIORITY = "priority"
+    GUARD = "guard"
+    ACTION = "action"
+
+
 @dataclass(frozen=True, slots=True)
-class TransOption:
-    kind: str  # inhibit read delay priority guard action
-    value: object
+class ArcsOption:
+    """``inhibit ...`` or ``read ...``: more arcs of the transition."""
+
+    kind: OptKind  # INHIBIT or READ
+    arcs: tuple[Arc, ...]
     span: Span
+
+
+@dataclass(frozen=True, slots=True)
+class DelayOption:
+    delay: Delay
+    span: Span
+    kind: OptKind = OptKind.DELAY
+
+
+@dataclass(frozen=True, slots=True)
+class PriorityOption:
+    value: Expr
+    span: Span
+    kind: OptKind = OptKind.PRIORITY
+
+
+@dataclass(frozen=True, slots=True)
+class CallOption:
+    """``guard f(...)`` or ``action f(...)``: a call to the host."""
+
+    kind: OptKind  # GUARD or ACTION
+    call: HostCallNode
+    span: Span
+
+
+TransOption = ArcsOption | DelayOption | PriorityOption | CallOption
 
 
 @dataclass(frozen=True, slots=True)

@@ -475,18 +475,16 @@ class Elaborator:
         priority: int | None = 0
         guard = action = None
         for opt in t.options:
-            if opt.kind in ("inhibit", "read"):
-                assert isinstance(opt.value, tuple)
-                groups[opt.kind].extend(opt.value)
-            elif opt.kind == "delay":
-                assert isinstance(opt.value, ast.Delay)
-                timing = self._timing(scope, opt.value)
-            elif opt.kind == "priority":
-                priority = self._int(scope, opt.value, "priority")  # type: ignore[arg-type]
-            elif opt.kind == "guard":
-                guard = self._call(scope, opt.value)  # type: ignore[arg-type]
-            elif opt.kind == "action":
-                action = self._call(scope, opt.value)  # type: ignore[arg-type]
+            if isinstance(opt, ast.ArcsOption):
+                groups[opt.kind.value].extend(opt.arcs)
+            elif isinstance(opt, ast.DelayOption):
+                timing = self._timing(scope, opt.delay)
+            elif isinstance(opt, ast.PriorityOption):
+                priority = self._int(scope, opt.value, "priority")
+            elif opt.kind is ast.OptKind.GUARD:
+                guard = self._call(scope, opt.call)
+            else:
+                action = self._call(scope, opt.call)
         for role, arc in scope.d.extra_arcs.get(t.name, ()):
             groups[role].append(arc)
         pre = self._arcs(scope, groups["input"], "input")

@@ -190,26 +190,23 @@ class _ToAst(Transformer[Token, Any]):
     def ref(self, ch: list[Token]) -> ast.Ref:
         return ast.Ref(tuple(str(t) for t in ch), self._cover(ch))
 
-    def _opt(self, kind: str, ch: list[Any], value: object) -> ast.TransOption:
-        return ast.TransOption(kind, value, self._cover(ch))
-
     def inhibit(self, ch: list[Any]) -> ast.TransOption:
-        return self._opt("inhibit", ch, tuple(ch[0]))
+        return ast.ArcsOption(ast.OptKind.INHIBIT, tuple(ch[0]), self._cover(ch))
 
     def read(self, ch: list[Any]) -> ast.TransOption:
-        return self._opt("read", ch, tuple(ch[0]))
+        return ast.ArcsOption(ast.OptKind.READ, tuple(ch[0]), self._cover(ch))
 
     def delay(self, ch: list[Any]) -> ast.TransOption:
-        return self._opt("delay", ch, ch[0])
+        return ast.DelayOption(ch[0], self._cover(ch))
 
     def priority(self, ch: list[Any]) -> ast.TransOption:
-        return self._opt("priority", ch, ch[0])
+        return ast.PriorityOption(ch[0], self._cover(ch))
 
     def guard(self, ch: list[Any]) -> ast.TransOption:
-        return self._opt("guard", ch, ch[0])
+        return ast.CallOption(ast.OptKind.GUARD, ch[0], self._cover(ch))
 
     def action(self, ch: list[Any]) -> ast.TransOption:
-        return self._opt("action", ch, ch[0])
+        return ast.CallOption(ast.OptKind.ACTION, ch[0], self._cover(ch))
 
     def fixed(self, ch: list[Any]) -> ast.Delay:
         return ast.Delay("fixed", ch[0], None, self._cover(ch))

@@ -185,32 +185,29 @@ class Resolver:
     def _check_transition(self, d: Definition, t: ast.TransDecl) -> None:
         self._check_arcs(d, t.inputs, "input")
         self._check_arcs(d, t.outputs, "output")
-        seen: dict[str, Span] = {}
+        seen: dict[ast.OptKind, Span] = {}
         for opt in t.options:
-            if opt.kind in seen and opt.kind not in ("inhibit", "read"):
-                self.diags.error(opt.span, f"duplicate '{opt.kind}' on transition {t.name}")
+            word = opt.kind.value
+            if opt.kind in seen and not isinstance(opt, ast.ArcsOption):
+                self.diags.error(opt.span, f"duplicate '{word}' on transition {t.name}")
             seen.setdefault(opt.kind, opt.span)
             if t.refinement is not None:
                 self.diags.error(
                     opt.span,
-                    f"substitution transition {t.name} cannot have '{opt.kind}': its subnet "
+                    f"substitution transition {t.name} cannot have '{word}': its subnet "
                     "defines the behaviour",
                 )
                 continue
-            if opt.kind in ("inhibit", "read"):
-                assert isinstance(opt.value, tuple)
-                self._check_arcs(d, opt.value, opt.kind)
-            elif opt.kind == "delay":
-                assert isinstance(opt.value, ast.Delay)
-                for e in (opt.value.first, opt.value.second):
+            if isinstance(opt, ast.ArcsOption):
+                self._check_arcs(d, opt.arcs, word)
+            elif isinstance(opt, ast.DelayOption):
+                for e in (opt.delay.first, opt.delay.second):
                     if e is not None:
                         self._check_int_expr(d, e)
-            elif opt.kind == "priority":
-                assert not isinstance(opt.value, tuple)
-                self._check_int_expr(d, opt.value)  # type: ignore[arg-type]
+            elif isinstance(opt, ast.PriorityOption):
+                self._check_int_expr(d, opt.value)
             else:
-                assert isinstance(opt.value, ast.HostCallNode)
-                for a in opt.value.args:
+                for a in opt.call.args:
                     self._check_int_expr(d, a)
         if t.refinement is not None:
             r = t.refinement
