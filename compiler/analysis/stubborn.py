@@ -224,12 +224,14 @@ class Stubborn:
         out: BoolArray = ~np.any(self.enabled(rows), axis=1)
         return out
 
-    def closure(self, st: list[int], seed: int, en: int, bound: int = 1 << 62) -> tuple[int, int]:
+    def closure(
+        self, st: list[int], seed: int, en: int, bound: int = 1 << 62, work: int = -1
+    ) -> tuple[int, int, bool, int]:
         """The smallest set containing the transitions of bitset ``seed`` and closed under
         the two rules, in a marking whose status vector is ``st`` (``en``: its enabled
-        transitions as a bitset).  Returns ``(set, enabled transitions in it)``; gives up
-        (returning an enabled count of at least ``bound``) once it has ``bound`` enabled
-        transitions."""
+        transitions as a bitset).  Returns ``(set, enabled transitions in it, complete,
+        work left)``: it gives up (``complete`` False) once the set has ``bound`` enabled
+        transitions or after ``work`` visits (a negative ``work``: no limit)."""
         conflict, fixers, conds_of = self.conflict, self.fixers, self.conds_of
         s, todo = seed, []
         n_en = (seed & en).bit_count()
@@ -238,7 +240,8 @@ class Stubborn:
             low = b & -b
             b ^= low
             todo.append(low.bit_length() - 1)
-        while todo and n_en < bound:
+        while todo and n_en < bound and work != 0:
+            work -= 1
             t = todo.pop()
             k = st[t]
             add = (conflict[t] if k == 0 else fixers[conds_of[t][k - 1]]) & ~s
@@ -249,7 +252,7 @@ class Stubborn:
                     low = add & -add
                     add ^= low
                     todo.append(low.bit_length() - 1)
-        return s, n_en
+        return s, n_en, not todo, work
 
     def fired(self, status: npt.NDArray[np.unsignedinteger]) -> BoolArray:
         """The enabled transitions of a smallest stubborn set for one status vector."""
@@ -269,24 +272,11 @@ class Stubborn:
             seeds ^= low
             order.append(low.bit_length() - 1)
         order.sort(key=self.rank.__getitem__)
-        conflict, fixers, conds_of = self.conflict, self.fixers, self.conds_of
         best, best_n = en, en.bit_count() + 1
         work = -1  # visits left for the closures after the first (which always completes)
         for seed in order:
-            s, n_en, todo = 1 << seed, 1, [seed]
-            while todo and n_en < best_n and work != 0:
-                work -= 1
-                t = todo.pop()
-                k = st[t]
-                add = (conflict[t] if k == 0 else fixers[conds_of[t][k - 1]]) & ~s
-                if add:
-                    s |= add
-                    n_en += (add & en).bit_count()
-                    while add:
-                        b = add & -add
-                        add ^= b
-                        todo.append(b.bit_length() - 1)
-            if not todo and n_en < best_n:
+            s, n_en, done, work = self.closure(st, 1 << seed, en, best_n, work)
+            if done and n_en < best_n:
                 best, best_n = s & en, n_en
                 if best_n == 1:
                     break

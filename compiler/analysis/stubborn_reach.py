@@ -239,7 +239,7 @@ class ReachStubborn(Stubborn):
             return alternatives[0]
         best, best_n = alternatives[0], 1 << 62
         for seed in alternatives:
-            _, n_en = self.closure(st, seed, en, best_n)
+            _, n_en, _, _ = self.closure(st, seed, en, best_n)
             if n_en < best_n:
                 best, best_n = seed, n_en
         return best
@@ -255,7 +255,7 @@ class ReachStubborn(Stubborn):
             if self._holds(root, st, en, extra):
                 continue  # a target marking: seen by its goal when stored
             seed |= self._best(self._alternatives(root, st, en, extra), st, en)
-        s, _ = self.closure(st, seed, en)
+        s, _, _, _ = self.closure(st, seed, en)
         return self.mask(s & en)
 
 
