@@ -26,34 +26,14 @@ import argparse
 import random
 import sys
 import time
+from pathlib import Path
 from xml.sax.saxutils import escape
 
-from pnl.build import NetBuilder
-from pnl.ir import IMMEDIATE, Net, Timing, TimingKind
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+from builders import philosophers  # noqa: E402
+
+from pnl.ir import Net
 from pnl.runtime import Simulator
-
-
-def philosophers(n: int, timed: bool = True) -> Net:
-    """N philosophers taking both forks at once (no deadlock), with or without time."""
-    hunger = Timing(TimingKind.EXPONENTIAL, delay=1, mean=2.0) if timed else IMMEDIATE
-    release = Timing(TimingKind.UNIFORM, low=1, high=3) if timed else IMMEDIATE
-    b = NetBuilder(f"philosophers{n}")
-    for i in range(n):
-        b.place(f"fork{i}", initial=1)
-        b.place(f"think{i}", initial=1)
-        b.place(f"hungry{i}")
-        b.place(f"eat{i}")
-    for i in range(n):
-        left, right = f"fork{i}", f"fork{(i + 1) % n}"
-        b.transition(f"hunger{i}", pre={f"think{i}": 1}, post={f"hungry{i}": 1}, timing=hunger)
-        b.transition(f"take{i}", pre={f"hungry{i}": 1, left: 1, right: 1}, post={f"eat{i}": 1})
-        b.transition(
-            f"release{i}",
-            pre={f"eat{i}": 1},
-            post={f"think{i}": 1, left: 1, right: 1},
-            timing=release,
-        )
-    return b.build()
 
 
 def to_pnml(net: Net) -> str:

@@ -25,27 +25,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
+from builders import philosophers_left_right as philosophers  # noqa: E402
 from corpus_files import corpus_dir  # noqa: E402
 
 CORPUS = corpus_dir()  # tests/corpus/, or $PNL_CORPUS
-
-
-def philosophers(n: int):  # type: ignore[no-untyped-def]
-    from pnl.build import NetBuilder
-
-    b = NetBuilder(f"philosophers-{n}")
-    for i in range(n):
-        b.place(f"fork{i}", 1)
-    for i in range(n):
-        b.place(f"think{i}", 1)
-        b.place(f"left{i}")
-        b.place(f"eat{i}")
-    for i in range(n):
-        lf, rf = f"fork{i}", f"fork{(i + 1) % n}"
-        b.transition(f"take_left{i}", pre={f"think{i}": 1, lf: 1}, post={f"left{i}": 1})
-        b.transition(f"take_right{i}", pre={f"left{i}": 1, rf: 1}, post={f"eat{i}": 1})
-        b.transition(f"put_down{i}", pre={f"eat{i}": 1}, post={f"think{i}": 1, lf: 1, rf: 1})
-    return b.build()
 
 
 def corpus_net(spec: str):  # type: ignore[no-untyped-def]

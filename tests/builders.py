@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from pnl.build import NetBuilder
 from pnl.firing import capacities, fire, is_enabled
-from pnl.ir import HostCall, HostRole, Net, Timing, TimingKind
+from pnl.ir import IMMEDIATE, HostCall, HostRole, Net, Timing, TimingKind
 
 Marking = tuple[int, ...]
 
@@ -97,4 +97,46 @@ def random_model(seed: int) -> Net:
         b.transition(
             f"T{k}", pre, post, inhibit, None, timing, priority=rnd.randint(0, 1), guard=guard
         )
+    return b.build()
+
+
+def philosophers(n: int, timed: bool = True, name: str | None = None) -> Net:
+    """``n`` philosophers taking both forks at once (no deadlock), with or without time
+    (hunger ``1 + exp(2)``, eating ``uniform(1, 3)``)."""
+    hunger = Timing(TimingKind.EXPONENTIAL, delay=1, mean=2.0) if timed else IMMEDIATE
+    release = Timing(TimingKind.UNIFORM, low=1, high=3) if timed else IMMEDIATE
+    b = NetBuilder(name or f"philosophers{n}")
+    for i in range(n):
+        b.place(f"fork{i}", initial=1)
+        b.place(f"think{i}", initial=1)
+        b.place(f"hungry{i}")
+        b.place(f"eat{i}")
+    for i in range(n):
+        left, right = f"fork{i}", f"fork{(i + 1) % n}"
+        b.transition(f"hunger{i}", pre={f"think{i}": 1}, post={f"hungry{i}": 1}, timing=hunger)
+        b.transition(f"take{i}", pre={f"hungry{i}": 1, left: 1, right: 1}, post={f"eat{i}": 1})
+        b.transition(
+            f"release{i}",
+            pre={f"eat{i}": 1},
+            post={f"think{i}": 1, left: 1, right: 1},
+            timing=release,
+        )
+    return b.build()
+
+
+def philosophers_left_right(n: int) -> Net:
+    """``n`` philosophers taking the left fork, then the right one: one deadlock, every
+    philosopher holding a left fork, at depth ``n``."""
+    b = NetBuilder(f"philosophers-{n}")
+    for i in range(n):
+        b.place(f"fork{i}", 1)
+    for i in range(n):
+        b.place(f"think{i}", 1)
+        b.place(f"left{i}")
+        b.place(f"eat{i}")
+    for i in range(n):
+        lf, rf = f"fork{i}", f"fork{(i + 1) % n}"
+        b.transition(f"take_left{i}", pre={f"think{i}": 1, lf: 1}, post={f"left{i}": 1})
+        b.transition(f"take_right{i}", pre={f"left{i}": 1, rf: 1}, post={f"eat{i}": 1})
+        b.transition(f"put_down{i}", pre={f"eat{i}": 1}, post={f"think{i}": 1, lf: 1, rf: 1})
     return b.build()

@@ -6,6 +6,7 @@ import json
 from collections import Counter
 
 import pytest
+from builders import philosophers
 
 from pnl.build import NetBuilder
 from pnl.ir import Net, Timing, TimingKind
@@ -277,36 +278,11 @@ def test_stats_token_waiting_for_a_partner() -> None:
     assert s.final_marking == (0, 0, 0, 1)
 
 
-def philosophers(n: int) -> Net:
-    b = NetBuilder(f"phil{n}")
-    for i in range(n):
-        b.place(f"fork{i}", initial=1)
-        b.place(f"think{i}", initial=1)
-        b.place(f"hungry{i}")
-        b.place(f"eat{i}")
-    for i in range(n):
-        left, right = f"fork{i}", f"fork{(i + 1) % n}"
-        b.transition(
-            f"hunger{i}",
-            pre={f"think{i}": 1},
-            post={f"hungry{i}": 1},
-            timing=Timing(TimingKind.EXPONENTIAL, delay=1, mean=2.0),
-        )
-        b.transition(f"take{i}", pre={f"hungry{i}": 1, left: 1, right: 1}, post={f"eat{i}": 1})
-        b.transition(
-            f"release{i}",
-            pre={f"eat{i}": 1},
-            post={f"think{i}": 1, left: 1, right: 1},
-            timing=Timing(TimingKind.UNIFORM, low=1, high=3),
-        )
-    return b.build()
-
-
 @pytest.mark.parametrize("policy", ["order", "random"])
 def test_seeded_runs_are_reproducible(policy: str) -> None:
     def trace_of(seed: int) -> list[str]:
         t = MemoryTrace()
-        Simulator(philosophers(5), seed=seed, policy=policy, trace=t).run(until=200)
+        Simulator(philosophers(5, name="phil5"), seed=seed, policy=policy, trace=t).run(until=200)
         return [dumps(r) for r in t.records[1:]]
 
     assert trace_of(42) == trace_of(42)
@@ -317,7 +293,7 @@ def test_draws_happen_only_for_random_timing_and_ties() -> None:
     sim = Simulator(chain(), policy="random")
     sim.run()
     assert sim.rng.draws == 0  # fixed timing, never more than one candidate
-    net = philosophers(3)
+    net = philosophers(3, name="phil3")
     sim = Simulator(net)
     sim.run(max_firings=30)
     timed = sum(sim.stats().firings[t.index] for t in net.transitions if not t.timing.is_immediate)
@@ -325,7 +301,7 @@ def test_draws_happen_only_for_random_timing_and_ties() -> None:
 
 
 def test_forks_are_conserved_in_philosophers() -> None:
-    net = philosophers(4)
+    net = philosophers(4, name="phil4")
     sim = Simulator(net, seed=1, policy="random")
     while sim.step() and sim.now < 300:
         m = [a + b for a, b in zip(sim.marking, sim.pending, strict=True)]
