@@ -119,8 +119,8 @@ def test_the_default_prefix_steps_aside() -> None:
 
 
 def test_a_net_named_like_a_path_gets_a_prefix() -> None:
-    """A PNML net's name may be a file path (``/tmp/cc2-net.lola`` in the corpus): its
-    default prefix starts with ``_``, which is reserved; the generator must step aside, not
-    loop."""
-    files = generate_c(_net("/tmp/cc2-net.lola").build())
-    assert any(f.startswith("net_tmp_cc2") for f in files)
+    """A PNML net's name may be a file path (one corpus net is named after the file it was
+    made from): its default prefix starts with ``_``, which is reserved; the generator must
+    step aside, not loop."""
+    files = generate_c(_net("/nets/cc2-net.lola").build())
+    assert any(f.startswith("net_nets_cc2") for f in files)
