@@ -166,3 +166,27 @@ def test_true_holds_everywhere() -> None:
         (0,),
         (-1,),
     )
+
+
+def test_the_numbering_does_not_depend_on_the_hash_seed() -> None:
+    """The automaton (so an LTL witness) is the same in every process, whatever
+    ``PYTHONHASHSEED`` randomises set order with."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "from pnl.compiler.analysis.buchi import translate\n"
+        "from pnl.ir import Compare\n"
+        "from pnl.temporal import And, Atom, Finally, Globally, Next, Not, Or, Until\n"
+        "a, b, c = (Atom(Compare(((i, 1),), '>=', 1)) for i in range(3))\n"
+        "f = Globally(Or((Not(a), Finally(And((b, Next(Until(c, a))))))))\n"
+        "print(repr(translate(f)))\n"
+    )
+    outs = set()
+    for seed in ("1", "2", "3"):
+        env = {**os.environ, "PYTHONHASHSEED": seed}
+        run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+        assert run.returncode == 0, run.stderr
+        outs.add(run.stdout)
+    assert len(outs) == 1

@@ -208,6 +208,13 @@ def _subterms(t: Term) -> Iterable[Term]:
             yield from _subterms(c)
 
 
+@functools.lru_cache(maxsize=4096)
+def _order(t: Term) -> str:
+    """A fixed order of terms, so that the automaton's states are numbered the same way in
+    every process."""
+    return repr(t)
+
+
 def _tableau(
     root: Term, limit: int
 ) -> tuple[list[frozenset[Term]], list[set[int]], list[frozenset[Term]]]:
@@ -234,7 +241,8 @@ def _tableau(
             nexts.append(key[1])
             todo.append(({j}, set(key[1]), set(), set()))
             continue
-        f = new.pop()
+        f = min(new, key=_order)  # not set.pop(): its order follows the string hash seed
+        new.remove(f)
         if f in old:
             todo.append((inc, new, old, nxt))
             continue
