@@ -27,20 +27,45 @@ def untimed_nets(
     inhibitors: bool = True,
     reads: bool = True,
     max_transitions: int = 5,
+    *,
+    min_places: int = 2,
+    min_transitions: int = 1,
+    capacity_choices: tuple[int | None, ...] = (None, None, 2, 3),
+    initial_up_to_capacity: bool = False,
+    sources: bool = False,
+    max_post_arcs: int = 3,
+    max_post_weight: int = 3,
+    max_inhibit_weight: int = 4,
+    max_read_weight: int = 1,
+    reads_above_pre: bool = False,
 ) -> Net:
     """Random untimed nets with weights, inhibitor and read arcs (as asked) and capacities
-    (if asked): 2 to ``max_places`` places, 1 to ``max_transitions`` transitions."""
-    n_p = draw(st.integers(2, max_places))
+    (if asked, drawn from ``capacity_choices``): ``min_places`` to ``max_places`` places,
+    ``min_transitions`` to ``max_transitions`` transitions.  Initial markings are 0 to 2, or
+    up to the capacity with ``initial_up_to_capacity``; every transition has an input unless
+    ``sources``; ``reads_above_pre`` keeps only read arcs heavier than the input arc."""
+    n_p = draw(st.integers(min_places, max_places))
     b = NetBuilder("r")
     for p in range(n_p):
-        cap = draw(st.sampled_from([None, None, 2, 3])) if capacities else None
-        b.place(f"p{p}", draw(st.integers(0, 2)), capacity=cap)
+        cap = draw(st.sampled_from(capacity_choices)) if capacities else None
+        top = cap if initial_up_to_capacity and cap is not None else 2
+        b.place(f"p{p}", draw(st.integers(0, top)), capacity=cap)
     places = st.integers(0, n_p - 1)
-    for t in range(draw(st.integers(1, max_transitions))):
-        pre = draw(st.dictionaries(places, st.integers(1, 2), min_size=1, max_size=2))
-        post = draw(st.dictionaries(places, st.integers(1, 3), max_size=3))
-        inh = draw(st.dictionaries(places, st.integers(1, 4), max_size=1)) if inhibitors else {}
-        read = draw(st.dictionaries(places, st.just(1), max_size=1)) if reads else {}
+    for t in range(draw(st.integers(min_transitions, max_transitions))):
+        pre = draw(
+            st.dictionaries(places, st.integers(1, 2), min_size=int(not sources), max_size=2)
+        )
+        post = draw(
+            st.dictionaries(places, st.integers(1, max_post_weight), max_size=max_post_arcs)
+        )
+        inh = {}
+        if inhibitors:
+            inh = draw(st.dictionaries(places, st.integers(1, max_inhibit_weight), max_size=1))
+        read = {}
+        if reads:
+            read = draw(st.dictionaries(places, st.integers(1, max_read_weight), max_size=1))
+        if reads_above_pre:
+            read = {p: w for p, w in read.items() if w > pre.get(p, 0)}
         b.transition(
             f"t{t}",
             pre={f"p{p}": w for p, w in pre.items()},

@@ -13,10 +13,10 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import networkx as nx
+from builders import untimed_nets
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from pnl.build import NetBuilder
 from pnl.compiler.analysis.query import QueryOptions, check_queries
 from pnl.compiler.analysis.verify import replay
 from pnl.firing import fire, is_enabled
@@ -45,22 +45,22 @@ N_PLACES = 3
 N_TRANS = 3
 
 
-@st.composite
-def nets(draw: st.DrawFn) -> Net:
-    b = NetBuilder("R")
-    names = [f"p{i}" for i in range(N_PLACES)]
-    for n in names:
-        b.place(n, draw(st.integers(0, 2)), draw(st.sampled_from([None, 1, 2, 3])))
-    arcs = st.dictionaries(st.sampled_from(names), st.integers(1, 2), max_size=2)
-    for t in range(N_TRANS):
-        b.transition(
-            f"t{t}",
-            draw(arcs),
-            draw(arcs),
-            draw(st.dictionaries(st.sampled_from(names), st.integers(1, 3), max_size=1)),
-            draw(st.dictionaries(st.sampled_from(names), st.integers(1, 2), max_size=1)),
-        )
-    return b.build()
+def nets() -> st.SearchStrategy[Net]:
+    """Three places, three transitions: weights, inhibitor and read arcs, capacities (an
+    initial marking may exceed one), transitions without inputs."""
+    return untimed_nets(
+        capacities=True,
+        min_places=N_PLACES,
+        max_places=N_PLACES,
+        min_transitions=N_TRANS,
+        max_transitions=N_TRANS,
+        capacity_choices=(None, 1, 2, 3),
+        sources=True,
+        max_post_arcs=2,
+        max_post_weight=2,
+        max_inhibit_weight=3,
+        max_read_weight=2,
+    )
 
 
 def state_atoms() -> st.SearchStrategy[Formula]:

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from builders import random_model
+from builders import random_model, untimed_nets
 from conftest import CORPUS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -43,30 +43,21 @@ def markings(ss: StateSpace, idx: np.ndarray) -> set[Marking]:
     return {tuple(int(v) for v in row) for row in ss.rows(idx)}
 
 
-@st.composite
-def nets(draw: st.DrawFn) -> Net:
+def nets() -> st.SearchStrategy[Net]:
     """Random nets: weights, inhibitor arcs, read arcs above the consumption, capacities,
     sometimes a transition without inputs."""
-    n_p = draw(st.integers(2, 5))
-    b = NetBuilder("r")
-    for p in range(n_p):
-        cap = draw(st.sampled_from([None, None, None, 1, 2, 3]))
-        b.place(f"p{p}", draw(st.integers(0, 2 if cap is None else cap)), capacity=cap)
-    places = st.integers(0, n_p - 1)
-    for t in range(draw(st.integers(1, 6))):
-        pre = draw(st.dictionaries(places, st.integers(1, 2), max_size=2))
-        post = draw(st.dictionaries(places, st.integers(1, 3), max_size=2))
-        inh = draw(st.dictionaries(places, st.integers(1, 3), max_size=1))
-        read = draw(st.dictionaries(places, st.integers(1, 3), max_size=1))
-        read = {p: w for p, w in read.items() if w > pre.get(p, 0)}
-        b.transition(
-            f"t{t}",
-            pre={f"p{p}": w for p, w in pre.items()},
-            post={f"p{p}": w for p, w in post.items()},
-            inhibit={f"p{p}": w for p, w in inh.items()},
-            read={f"p{p}": w for p, w in read.items()},
-        )
-    return b.build()
+    return untimed_nets(
+        capacities=True,
+        max_places=5,
+        max_transitions=6,
+        capacity_choices=(None, None, None, 1, 2, 3),
+        initial_up_to_capacity=True,
+        sources=True,
+        max_post_arcs=2,
+        max_inhibit_weight=3,
+        max_read_weight=3,
+        reads_above_pre=True,
+    )
 
 
 def check_preserved(net: Net, sure: list[bool] | None = None) -> tuple[int, int] | None:
