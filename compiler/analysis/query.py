@@ -71,7 +71,7 @@ from pnl.compiler.analysis.statespace import Budget, CompiledNet, Progress, Stat
 from pnl.compiler.analysis.statespace import explore as explore_space
 from pnl.compiler.analysis.stubborn_reach import search_reduced
 from pnl.compiler.analysis.upper import structural_sum_bound
-from pnl.firing import fire
+from pnl.firing import replay
 from pnl.ir import Net
 from pnl.temporal import (
     All,
@@ -169,7 +169,6 @@ class QueryResult:
     techniques: tuple[str, ...] = ()
     loop: int | None = None
     witness_steps: list[dict[str, str]] | None = None
-    state: int | None = None  # the explored state a finite witness ends in, if known
     end: tuple[int, ...] | None = None  # the marking it ends in (of the explored net)
 
     def to_json(self) -> dict[str, Any]:
@@ -491,7 +490,8 @@ def _goal_search(
             return ss, lp
         _answer_decided(prep, items, ss)
         rest = [g for g in rest if not g.decided]
-        if ss.reason is not None and "timeout" in ss.reason:
+        remaining = left()
+        if remaining is not None and remaining <= 0.01:  # left() never goes below 0.01
             return ss, lp  # no time left for another search
     if rest and reduced:  # past the plain budget: the reduced space may still fit
         ss = search_(rest, replace(budget, timeout=left()))
@@ -602,22 +602,13 @@ def _structural_reduced(
             witness=lifted,
             witness_steps=None if lifted is None else step_info(a, _indices(net, lifted)),
             techniques=(*r.techniques, "STRUCTURAL_REDUCTION"),
-            state=None,
-            end=None if lifted is None else _end(net, lifted),
+            end=None if lifted is None else replay(net, lifted)[-1],
         )
         it.goal = None
 
 
 def _indices(net: Net, names: Sequence[str]) -> list[int]:
     return [net.transition_index(n) for n in names]
-
-
-def _end(net: Net, steps: Sequence[str]) -> tuple[int, ...]:
-    """The marking ``steps`` (transition names of ``net``) lead to."""
-    m = net.initial_marking()
-    for n in steps:
-        m = fire(net.transitions[net.transition_index(n)], m)
-    return tuple(m)
 
 
 def answer_on_space(
@@ -866,7 +857,6 @@ def _answer_goal(prep: Prepared, it: _Item, ss: StateSpace, reduced: bool = Fals
         status = HOLDS if it.positive else VIOLATED
         what = "" if it.positive else " (a marking violating it is reachable)"
         res = _verdict(prep, it, status, steps, tech2, None, what)
-        res.state = g2.first
         res.end = ss.marking(g2.first)
         return res
     if ss.complete:

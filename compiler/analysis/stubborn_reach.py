@@ -187,7 +187,7 @@ class ReachStubborn(Stubborn):
                 out[:, j] = np.where(v != k, TRUE, CHANGE)
         return out
 
-    def _holds(self, node: _Node, st: list[int], en: int, need: bytes) -> bool:
+    def _holds(self, node: _Node, en: int, need: bytes) -> bool:
         k = node.kind
         if k == "lin":
             return need[node.index] == TRUE
@@ -202,8 +202,8 @@ class ReachStubborn(Stubborn):
         if k == "const":
             return node.value
         if k == "and":
-            return all(self._holds(n, st, en, need) for n in node.items)
-        return any(self._holds(n, st, en, need) for n in node.items)
+            return all(self._holds(n, en, need) for n in node.items)
+        return any(self._holds(n, en, need) for n in node.items)
 
     def _alternatives(self, node: _Node, st: list[int], en: int, need: bytes) -> list[int]:
         """Interesting sets for ``node``, false in the marking: each one alone will do."""
@@ -225,7 +225,7 @@ class ReachStubborn(Stubborn):
             return out[:MAX_ALTERNATIVES]
         if k in ("live", "const"):
             return [0]
-        false = [n for n in node.items if not self._holds(n, st, en, need)]
+        false = [n for n in node.items if not self._holds(n, en, need)]
         if k == "and":
             return [a for n in false for a in self._alternatives(n, st, en, need)]
         union = 0
@@ -252,7 +252,7 @@ class ReachStubborn(Stubborn):
         seed = 0
         for i in self.active:
             root = self.roots[i]
-            if self._holds(root, st, en, extra):
+            if self._holds(root, en, extra):
                 continue  # a target marking: seen by its goal when stored
             seed |= self._best(self._alternatives(root, st, en, extra), st, en)
         s, _, _, _ = self.closure(st, seed, en)
