@@ -211,6 +211,7 @@ def test_robot3_safety_on_a_few_percent_of_the_markings() -> None:
     stored = r.reduction_json()["stored"]
     assert stored is not None and stored <= 0.05 * 2_818_008
     assert r.exit_code() == 0 and "stubborn-deadlock" in r.applied
+    assert r.bounded.status == "holds"  # the arms' places by inductive invariants
 
 
 def test_cli_safety_only(capsys: pytest.CaptureFixture[str]) -> None:

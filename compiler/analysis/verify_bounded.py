@@ -29,8 +29,9 @@ from pnl.compiler.analysis.verify_verdict import (
 )
 
 NO_BOUNDS = (
-    "not proved by the P-semiflows, the state equation or a quick coverability look, and "
-    "not checked further (--safety-only: the full state space was not built)"
+    "not proved by the P-semiflows, the state equation, inductive invariants or a quick "
+    "coverability look, and not checked further (--safety-only: the full state space was "
+    "not built)"
 )
 
 Bounds = dict[str, int | None]  # model place name -> its bound (None: none known)
@@ -168,14 +169,20 @@ def _unbounded(a: Abstraction, cov: Coverability) -> Verdict:
 
 def _from_proofs(ctx: Context, cov: Coverability | None) -> Verdict:
     """Without a complete space nor a decisive coverability graph: bounded if the
-    P-semiflows, or they and the state equation, bound every place; else unknown."""
+    P-semiflows, or they with the state equation and the inductive invariants, bound
+    every place; else unknown."""
     places = ctx.places_to_bound
     if all(p in ctx.structural for p in places):
         return Verdict(HOLDS, None, "every place is covered by a positive P-invariant")
-    if ctx.get(ProvedBounds).all_known(places):
-        return Verdict(
-            HOLDS, None, "every place is bounded by a positive P-invariant or the state equation"
-        )
+    proved = ctx.get(ProvedBounds)
+    if proved.all_known(places):
+        by = ["a positive P-invariant"]
+        if any(p in proved.state_equation for p in places):
+            by.append("the state equation")
+        if any(p in proved.inductive for p in places):
+            by.append("an inductive invariant (inhibitor arcs and capacities included)")
+        said = ", ".join(by[:-1]) + " or " + by[-1] if len(by) > 1 else by[0]
+        return Verdict(HOLDS, None, "every place is bounded by " + said)
     p = ctx.get(Plan)
     if p.safety:
         return Verdict(UNKNOWN, None, NO_BOUNDS)

@@ -57,8 +57,9 @@ class Options:
     # verdict's; with reduction the full state space is not built
     deadlock_only: bool = False
     # deadlock freedom and the properties, each on its reduced space (no liveness;
-    # boundedness only where P-semiflows, the state equation or a quick coverability
-    # decide it, and it counts for the exit code only then); needs `reduction`, and
+    # boundedness only where P-semiflows, the state equation, inductive invariants or a
+    # quick coverability look decide it, and it counts for the exit code only then);
+    # needs `reduction`, and
     # properties the query engine answers on the fly (else the full space is explored)
     safety_only: bool = False
 

@@ -1,7 +1,8 @@
 """The pass that bounds places before any exploration: the P-semiflows' structural bounds
 (from the context) and, with the reductions, the state equation's bound of each place no
-P-semiflow covers (never a place whose bound rests on an inhibitor arc: the state equation
-ignores them)."""
+P-semiflow covers, then an inductive invariant's bound of each place still open
+(:mod:`pnl.compiler.analysis.inductive`: the places whose bound rests on an inhibitor arc or a
+capacity, which the state equation ignores)."""
 
 from __future__ import annotations
 
@@ -10,18 +11,23 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from pnl.compiler.analysis.abstraction import Abstraction
+from pnl.compiler.analysis.inductive import inductive_bounds
 from pnl.compiler.analysis.invariants import Invariants
 from pnl.compiler.analysis.query import lp_place_bounds
 from pnl.compiler.analysis.state_equation import FEASIBLE, max_tokens
 from pnl.compiler.analysis.verify_context import Context
 
+INDUCTIVE_SHARE = 2.5
+
 
 @dataclass(frozen=True)
 class ProvedBounds:
     """Place -> a bound proved without exploring: ``state_equation`` holds the state
-    equation's, ``known`` those and the structural bounds (which win where both are)."""
+    equation's, ``inductive`` the inductive invariants' (places the others leave open),
+    ``known`` those and the structural bounds (which win where both are)."""
 
     state_equation: dict[int, int]
+    inductive: dict[int, int]
     known: dict[int, int]
 
     def all_known(self, places: Sequence[int]) -> bool:
@@ -30,12 +36,21 @@ class ProvedBounds:
 
 def proved_bounds(ctx: Context) -> ProvedBounds:
     """The bounds proved by the P-semiflows and (``options.reduction``) the state
-    equation, within ``ctx.invariant_timeout`` for the state equation."""
+    equation and the inductive invariants, within ``ctx.invariant_timeout`` for the state
+    equation and :data:`INDUCTIVE_SHARE` times that for the inductive invariants (one
+    mixed-integer program per place)."""
     lp: dict[int, int] = {}
+    ind: dict[int, int] = {}
     if ctx.options.reduction:
         open_places = [p for p in ctx.places_to_bound if p not in ctx.structural]
         lp = lp_bounds(ctx.abstraction, ctx.invariants, open_places, ctx.invariant_timeout)
-    return ProvedBounds(lp, {**lp, **ctx.structural})
+        rest = [p for p in open_places if p not in lp]
+        if rest:
+            ub = lp_place_bounds(ctx.abstraction, ctx.invariants)
+            for p, b in lp.items():
+                ub[p] = min(ub[p], float(b))
+            ind = inductive_bounds(ctx.compiled, rest, ub, INDUCTIVE_SHARE * ctx.invariant_timeout)
+    return ProvedBounds(lp, ind, {**lp, **ind, **ctx.structural})
 
 
 def lp_bounds(

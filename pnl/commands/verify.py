@@ -113,8 +113,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "--safety-only",
         action="store_true",
         help="check deadlock freedom and the model's properties, each on its reduced state "
-        "space (no liveness; boundedness only where P-semiflows, the state equation or a "
-        "quick coverability look decide it)",
+        "space (no liveness; boundedness only where P-semiflows, the state equation, "
+        "inductive invariants or a quick coverability look decide it)",
     )
     p.add_argument(
         "--replay",
