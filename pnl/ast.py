@@ -3,7 +3,10 @@
 Produced by :mod:`pnl.parser`, consumed by :mod:`pnl.elaborate`.  Integer
 expressions (weights, markings, delays, parameters) and marking predicates
 (properties) share one expression type; what a name means (parameter or
-place) is decided by the elaborator from the context.
+place) is decided by the elaborator from the context.  The kind of a delay, a
+port, an arc statement or a property is an enum member (the IR's own
+:class:`~pnl.ir.TimingKind` and :class:`~pnl.ir.PropertyKind` where it has one),
+whose ``value`` is the word of the source.
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass
 
+from pnl.ir import PropertyKind, TimingKind
 from pnl.span import Source, Span
 
 # ----------------------------------------------------------------- expressions
@@ -145,7 +149,7 @@ class Arc:
 
 @dataclass(frozen=True, slots=True)
 class Delay:
-    kind: str  # fixed | exponential | uniform
+    kind: TimingKind  # FIXED | EXPONENTIAL | UNIFORM (never IMMEDIATE)
     first: Expr | None  # fixed part / uniform low
     second: Expr | None  # exponential mean / uniform high
     span: Span
@@ -218,9 +222,17 @@ class CallOption:
 TransOption = ArcsOption | DelayOption | PriorityOption | CallOption
 
 
+class PortKind(enum.Enum):
+    """The direction of a subnet's port; ``value`` is the word of the source."""
+
+    IN = "in"  # the subnet takes tokens from it, never puts any
+    OUT = "out"  # the subnet puts tokens into it, never takes any
+    SHARED = "shared"  # both
+
+
 @dataclass(frozen=True, slots=True)
 class PortDecl:
-    kind: str  # in | out | shared
+    kind: PortKind
     name: str
     span: Span
 
@@ -245,12 +257,20 @@ class TransDecl:
     has_arcs: bool = True  # False for `transition T;` (arcs given by `arc` statements)
 
 
+class ArcKind(enum.Enum):
+    """The arrow of an ``arc`` statement; ``value`` is its text in the source."""
+
+    NORMAL = "->"
+    INHIBIT = "-o"
+    READ = "--"
+
+
 @dataclass(frozen=True, slots=True)
 class ArcDecl:
     """``arc SRC KIND DST;`` with KIND ``->`` (normal), ``-o`` (inhibitor), ``--`` (read)."""
 
     source: Arc
-    kind: str
+    kind: ArcKind
     target: Arc
     span: Span
 
@@ -267,7 +287,7 @@ class InstDecl:
 @dataclass(frozen=True, slots=True)
 class PropDecl:
     name: str
-    kind: str  # deadlock_free | bound | invariant | reachable | ctl | ltl
+    kind: PropertyKind  # DEADLOCK_FREE | BOUND | INVARIANT | REACHABLE | CTL | LTL
     expr: BExpr | None
     span: Span
     formula: TExpr | None = None  # the formula of a ctl / ltl property

@@ -221,8 +221,11 @@ class Elaborator:
                 else:
                     env[p.name] = v
         if isinstance(member, ast.TransDecl):
-            for kind, arcs in (("in", member.inputs), ("out", member.outputs)):
-                pds = target.ports_of_kind(kind)
+            for direction, arcs in (
+                (ast.PortKind.IN, member.inputs),
+                (ast.PortKind.OUT, member.outputs),
+            ):
+                pds = target.ports_of_kind(direction)
                 if len(pds) != len(arcs):
                     return None  # reported by the resolver
                 for pd, arc in zip(pds, arcs, strict=True):
@@ -422,11 +425,11 @@ class Elaborator:
         return tuple(sorted(merged.items()))
 
     def _timing(self, scope: Scope, d: ast.Delay) -> Timing | None:
-        if d.kind == "fixed":
+        if d.kind is TimingKind.FIXED:
             assert d.first is not None
             v = self._int(scope, d.first, "delay", 0)
             return None if v is None else Timing(TimingKind.FIXED, delay=v)
-        if d.kind == "uniform":
+        if d.kind is TimingKind.UNIFORM:
             assert d.first is not None and d.second is not None
             lo = self._int(scope, d.first, "uniform lower bound", 0)
             hi = self._int(scope, d.second, "uniform upper bound", 0)
@@ -516,7 +519,7 @@ class Elaborator:
     # ------------------------------------------------------------ properties
     def _property(self, scope: Scope, p: ast.PropDecl) -> None:
         name = scope.qualify(p.name)
-        if p.kind == "deadlock_free":  # its formula names the finals: filled in by run()
+        if p.kind is PropertyKind.DEADLOCK_FREE:  # its formula names the finals: filled in by run()
             self.properties.append(Property(name, PropertyKind.DEADLOCK_FREE, None, p.span))
             return
         if p.formula is not None:
@@ -526,14 +529,14 @@ class Elaborator:
                 lambda r: self._resolve_transition(scope, r),
             )
             if f is not None:
-                kind = PropertyKind.CTL if p.kind == "ctl" else PropertyKind.LTL
-                self.properties.append(Property(name, kind, None, p.span, with_logic(f, p.kind)))
+                formula = with_logic(f, p.kind.value)
+                self.properties.append(Property(name, p.kind, None, p.span, formula))
             return
         assert p.expr is not None
         pred = self._pred(scope, p.expr)
         if pred is None:
             return
-        if p.kind == "bound":
+        if p.kind is PropertyKind.BOUND:
             bound = _as_upper_bound(pred)
             if bound is None:
                 self.diags.error(
@@ -542,16 +545,9 @@ class Elaborator:
                 )
                 return
             pred = bound
-        kind = {
-            "bound": PropertyKind.BOUND,
-            "invariant": PropertyKind.INVARIANT,
-            "reachable": PropertyKind.REACHABLE,
-        }[p.kind]
-        formula: Formula = TAtom(pred)
-        formula = (
-            Exists(Finally(formula)) if kind is PropertyKind.REACHABLE else All(Globally(formula))
-        )
-        self.properties.append(Property(name, kind, pred, p.span, formula))
+        atom = TAtom(pred)
+        formula = Exists(Finally(atom)) if p.kind is PropertyKind.REACHABLE else All(Globally(atom))
+        self.properties.append(Property(name, p.kind, pred, p.span, formula))
 
     def _pred(self, scope: Scope, e: ast.BExpr) -> Predicate | None:
         if isinstance(e, ast.BConst):

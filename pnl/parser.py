@@ -20,6 +20,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from pnl import ast
 from pnl.diagnostics import Diagnostics
+from pnl.ir import PropertyKind, TimingKind
 from pnl.lexer import PnlLexer
 from pnl.limits import MAX_DEPTH, MAX_INT, MAX_LITERAL_DIGITS
 from pnl.span import Source, Span
@@ -125,14 +126,14 @@ class _ToAst(Transformer[Token, Any]):
 
     # -- members
     def port_decl(self, ch: list[Any]) -> list[ast.PortDecl]:
-        kind = str(ch[0])
+        kind: ast.PortKind = ch[0]
         return [ast.PortDecl(kind, str(t), self._tok(t)) for t in ch[1:]]
 
-    def arc_kind(self, ch: list[Token]) -> str:
-        return str(ch[0])
+    def arc_kind(self, ch: list[Token]) -> ast.ArcKind:
+        return ast.ArcKind(str(ch[0]))
 
-    def port_kind(self, ch: list[Token]) -> str:
-        return str(ch[0])
+    def port_kind(self, ch: list[Token]) -> ast.PortKind:
+        return ast.PortKind(str(ch[0]))
 
     def place_decl(self, ch: list[ast.PlaceDecl]) -> list[ast.PlaceDecl]:
         return list(ch)
@@ -166,7 +167,7 @@ class _ToAst(Transformer[Token, Any]):
         return tuple(ch[0] or ()), tuple(ch[1] or ())
 
     def arc_decl(self, ch: list[Any]) -> ast.ArcDecl:
-        return ast.ArcDecl(ch[0], str(ch[1]), ch[2], self._cover(ch))
+        return ast.ArcDecl(ch[0], ch[1], ch[2], self._cover(ch))
 
     def refinement(self, ch: list[Any]) -> ast.Refinement:
         binds = tuple(b for b in ch[1:] if b is not None)
@@ -209,16 +210,16 @@ class _ToAst(Transformer[Token, Any]):
         return ast.CallOption(ast.OptKind.ACTION, ch[0], self._cover(ch))
 
     def fixed(self, ch: list[Any]) -> ast.Delay:
-        return ast.Delay("fixed", ch[0], None, self._cover(ch))
+        return ast.Delay(TimingKind.FIXED, ch[0], None, self._cover(ch))
 
     def exponential(self, ch: list[Any]) -> ast.Delay:
-        return ast.Delay("exponential", ch[0], ch[1], self._cover(ch))
+        return ast.Delay(TimingKind.EXPONENTIAL, ch[0], ch[1], self._cover(ch))
 
     def pure_exponential(self, ch: list[Any]) -> ast.Delay:
-        return ast.Delay("exponential", None, ch[0], self._cover(ch))
+        return ast.Delay(TimingKind.EXPONENTIAL, None, ch[0], self._cover(ch))
 
     def uniform(self, ch: list[Any]) -> ast.Delay:
-        return ast.Delay("uniform", ch[0], ch[1], self._cover(ch))
+        return ast.Delay(TimingKind.UNIFORM, ch[0], ch[1], self._cover(ch))
 
     def host_call(self, ch: list[Any]) -> ast.HostCallNode:
         args = tuple(a for a in ch[1:] if a is not None)
@@ -233,27 +234,27 @@ class _ToAst(Transformer[Token, Any]):
 
     def prop_decl(self, ch: list[Any]) -> ast.PropDecl:
         kind, expr = ch[1]
-        if kind in ("ctl", "ltl"):
+        if kind in (PropertyKind.CTL, PropertyKind.LTL):
             return ast.PropDecl(str(ch[0]), kind, None, self._cover(ch), expr)
         return ast.PropDecl(str(ch[0]), kind, expr, self._cover(ch))
 
-    def p_deadlock(self, ch: list[Any]) -> tuple[str, None]:
-        return ("deadlock_free", None)
+    def p_deadlock(self, ch: list[Any]) -> tuple[PropertyKind, None]:
+        return (PropertyKind.DEADLOCK_FREE, None)
 
-    def p_bound(self, ch: list[Any]) -> tuple[str, Any]:
-        return ("bound", ch[0])
+    def p_bound(self, ch: list[Any]) -> tuple[PropertyKind, Any]:
+        return (PropertyKind.BOUND, ch[0])
 
-    def p_invariant(self, ch: list[Any]) -> tuple[str, Any]:
-        return ("invariant", ch[0])
+    def p_invariant(self, ch: list[Any]) -> tuple[PropertyKind, Any]:
+        return (PropertyKind.INVARIANT, ch[0])
 
-    def p_reachable(self, ch: list[Any]) -> tuple[str, Any]:
-        return ("reachable", ch[0])
+    def p_reachable(self, ch: list[Any]) -> tuple[PropertyKind, Any]:
+        return (PropertyKind.REACHABLE, ch[0])
 
-    def p_ctl(self, ch: list[Any]) -> tuple[str, Any]:
-        return ("ctl", ch[0])
+    def p_ctl(self, ch: list[Any]) -> tuple[PropertyKind, Any]:
+        return (PropertyKind.CTL, ch[0])
 
-    def p_ltl(self, ch: list[Any]) -> tuple[str, Any]:
-        return ("ltl", ch[0])
+    def p_ltl(self, ch: list[Any]) -> tuple[PropertyKind, Any]:
+        return (PropertyKind.LTL, ch[0])
 
     def final_decl(self, ch: list[Any]) -> ast.FinalDecl:
         return ast.FinalDecl(str(ch[0]), ch[1], self._cover(ch))

@@ -29,6 +29,9 @@ KIND_WORD = {
     "instance": "an instance",
 }
 
+# the arcs an `arc SRC KIND T;` statement adds to transition T
+_ARC_ROLE = {ast.ArcKind.NORMAL: "input", ast.ArcKind.INHIBIT: "inhibit", ast.ArcKind.READ: "read"}
+
 
 @dataclass
 class Definition:
@@ -46,8 +49,8 @@ class Definition:
     def name(self) -> str:
         return self.decl.name
 
-    def ports_of_kind(self, kind: str) -> list[ast.PortDecl]:
-        return [p for p in self.ports.values() if p.kind == kind]
+    def ports_of_kind(self, kind: ast.PortKind) -> list[ast.PortDecl]:
+        return [p for p in self.ports.values() if p.kind is kind]
 
 
 def _suggest(name: str, candidates: list[str]) -> str:
@@ -125,7 +128,7 @@ class Resolver:
                 if m.expr is not None:
                     self._check_bexpr(d, m.expr)
                 if isinstance(m, ast.PropDecl) and m.formula is not None:
-                    self._check_formula(d, m.formula, m.kind)
+                    self._check_formula(d, m.formula, m.kind.value)
 
     def _kind(self, d: Definition, ref: ast.Ref) -> str | None:
         return d.kinds.get(ref.parts[0])
@@ -162,13 +165,13 @@ class Resolver:
         if len(arc.ref.parts) != 1 or d.kinds.get(head) != "port":
             return
         port = d.ports[head]
-        if port.kind == "in" and role == "output":
+        if port.kind is ast.PortKind.IN and role == "output":
             self.diags.error(
                 arc.ref.span,
                 f"port mismatch: '{head}' is an in port of {d.name}; the subnet may not put "
                 "tokens into it (make it 'shared')",
             )
-        if port.kind == "out" and role == "input":
+        if port.kind is ast.PortKind.OUT and role == "input":
             self.diags.error(
                 arc.ref.span,
                 f"port mismatch: '{head}' is an out port of {d.name}; the subnet may not take "
@@ -232,8 +235,8 @@ class Resolver:
         placeish = ("place", "port")
         if a.source.weight is not None and a.target.weight is not None:
             self.diags.error(a.span, "give the arc weight on one side only")
-        if a.kind in ("-o", "--"):
-            what = "an inhibitor" if a.kind == "-o" else "a read"
+        if a.kind is not ast.ArcKind.NORMAL:
+            what = "an inhibitor" if a.kind is ast.ArcKind.INHIBIT else "a read"
             if sk == "transition":
                 self.diags.error(
                     src.span,
@@ -260,7 +263,7 @@ class Resolver:
                 self.diags.error(ref.span, f"'{ref.text}' is {KIND_WORD[kind]}, not a node")
                 return
         if tk == "transition":
-            role = {"->": "input", "-o": "inhibit", "--": "read"}[a.kind]
+            role = _ARC_ROLE[a.kind]
             tname, arc = dst.text, ast.Arc(a.source.weight or a.target.weight, src, a.span)
         else:
             role, tname = "output", src.text
@@ -297,12 +300,13 @@ class Resolver:
             if kind == "param":
                 self._check_int_expr(d, b.value)
             elif kind == "port":
-                if subst is not None and target.ports[b.name].kind in ("in", "out"):
+                port_kind = target.ports[b.name].kind
+                if subst is not None and port_kind is not ast.PortKind.SHARED:
                     self.diags.error(
                         b.span,
-                        f"port mismatch: '{b.name}' is an {target.ports[b.name].kind} port; a "
+                        f"port mismatch: '{b.name}' is an {port_kind.value} port; a "
                         f"substitution transition binds it to its own "
-                        f"{'input' if target.ports[b.name].kind == 'in' else 'output'} places",
+                        f"{'input' if port_kind is ast.PortKind.IN else 'output'} places",
                     )
                 elif not isinstance(b.value, ast.Ref):
                     self.diags.error(b.value.span, f"port '{b.name}' must be bound to a place")
@@ -326,16 +330,20 @@ class Resolver:
                         f"port mismatch: instance of {subnet} does not bind port '{port.name}'",
                     )
             return
-        for kind, arcs, word in (("in", subst.inputs, "input"), ("out", subst.outputs, "output")):
-            ports = target.ports_of_kind(kind)
+        for direction, arcs, word in (
+            (ast.PortKind.IN, subst.inputs, "input"),
+            (ast.PortKind.OUT, subst.outputs, "output"),
+        ):
+            ports = target.ports_of_kind(direction)
             if len(ports) != len(arcs):
                 names = ", ".join(p.name for p in ports) or "none"
                 self.diags.error(
                     span,
-                    f"port mismatch: subnet {subnet} has {len(ports)} {kind} port(s) ({names}) "
-                    f"but substitution transition {subst.name} has {len(arcs)} {word} place(s)",
+                    f"port mismatch: subnet {subnet} has {len(ports)} {direction.value} "
+                    f"port(s) ({names}) but substitution transition {subst.name} has "
+                    f"{len(arcs)} {word} place(s)",
                 )
-        for port in target.ports_of_kind("shared"):
+        for port in target.ports_of_kind(ast.PortKind.SHARED):
             if port.name not in bound:
                 self.diags.error(
                     span, f"port mismatch: {subst.name} does not bind shared port '{port.name}'"
