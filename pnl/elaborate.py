@@ -18,7 +18,7 @@ from dataclasses import dataclass, field, replace
 
 from pnl import ast
 from pnl.diagnostics import Diagnostics
-from pnl.formula import to_formula, with_logic
+from pnl.formula import mutex_predicate, to_formula, with_logic
 from pnl.ir import (
     IMMEDIATE,
     And,
@@ -243,67 +243,49 @@ class Elaborator:
         return self._scope(target, path, env, ports, (*scope.stack, subnet))
 
     # ------------------------------------------------------------ resolution
-    def _resolve(self, scope: Scope, ref: ast.Ref, full: ast.Ref | None = None) -> int | None:
+    def _resolve(self, scope: Scope, ref: ast.Ref) -> int | None:
         """The place index ``ref`` names in ``scope`` (None after reporting)."""
-        full = full or ref
-        head = ref.parts[0]
-        if len(ref.parts) == 1:
-            if head in scope.names:
-                return scope.names[head]
-            if full is not ref:
-                kind = scope.d.kinds.get(head)
-                what = f"has no place '{head}'" if kind is None else f"'{head}' is not a place"
-                self.diags.error(
-                    full.span,
-                    f"in '{full.text}': instance '{'.'.join(scope.path)}' of {scope.d.name} {what}",
-                )
-            return None
-        if head not in scope.pending:
-            if full is not ref:
-                self.diags.error(
-                    full.span,
-                    f"in '{full.text}': instance '{'.'.join(scope.path)}' of {scope.d.name} "
-                    f"has no instance '{head}'",
-                )
-            return None
-        child = self._child(scope, head)
-        if child is None:
-            return None
-        return self._resolve(child, ast.Ref(ref.parts[1:], ref.span), full)
+        return self._lookup(scope, ref, "place")
 
-    def _resolve_transition(
-        self, scope: Scope, ref: ast.Ref, full: ast.Ref | None = None
-    ) -> int | None:
+    def _resolve_transition(self, scope: Scope, ref: ast.Ref) -> int | None:
         """The transition index ``ref`` names in ``scope`` (None after reporting)."""
-        full = full or ref
-        head = ref.parts[0]
-        if len(ref.parts) == 1:
-            if head in scope.tnames:
-                return scope.tnames[head]
-            if full is not ref:
-                kind = scope.d.kinds.get(head)
-                what = (
-                    f"has no transition '{head}'"
-                    if kind is None
-                    else f"'{head}' is not a transition"
-                )
-                self.diags.error(
-                    full.span,
-                    f"in '{full.text}': instance '{'.'.join(scope.path)}' of {scope.d.name} {what}",
-                )
-            return None
-        if head not in scope.pending:
-            if full is not ref:
-                self.diags.error(
-                    full.span,
-                    f"in '{full.text}': instance '{'.'.join(scope.path)}' of {scope.d.name} "
-                    f"has no instance '{head}'",
-                )
-            return None
-        child = self._child(scope, head)
-        if child is None:
-            return None
-        return self._resolve_transition(child, ast.Ref(ref.parts[1:], ref.span), full)
+        return self._lookup(scope, ref, "transition")
+
+    def _lookup(self, scope: Scope, ref: ast.Ref, what: str) -> int | None:
+        """The index of the ``what`` (``place`` or ``transition``) that ``ref`` names in
+        ``scope``, through the instances its qualifiers name (expanded on first use).
+
+        ``None`` if there is none; a name inside an instance is reported here, a local
+        name was reported by the resolver.
+        """
+        here = scope
+        for depth, head in enumerate(ref.parts[:-1]):
+            if head not in here.pending:
+                if depth:
+                    self._not_in_instance(ref, here, f"has no instance '{head}'")
+                return None
+            child = self._child(here, head)
+            if child is None:
+                return None
+            here = child
+        name = ref.parts[-1]
+        table = here.names if what == "place" else here.tnames
+        if name in table:
+            return table[name]
+        if len(ref.parts) > 1:
+            kind = here.d.kinds.get(name)
+            self._not_in_instance(
+                ref,
+                here,
+                f"has no {what} '{name}'" if kind is None else f"'{name}' is not a {what}",
+            )
+        return None
+
+    def _not_in_instance(self, ref: ast.Ref, scope: Scope, what: str) -> None:
+        self.diags.error(
+            ref.span,
+            f"in '{ref.text}': instance '{'.'.join(scope.path)}' of {scope.d.name} {what}",
+        )
 
     # ------------------------------------------------------------ values
     def _const(self, scope: Scope, e: ast.Expr) -> Value | None:
@@ -553,14 +535,7 @@ class Elaborator:
         if isinstance(e, ast.BConst):
             return BoolConst(e.value)
         if isinstance(e, ast.Mutex):
-            ixs = [self._resolve(scope, r) for r in e.refs]
-            if any(i is None for i in ixs):
-                return None
-            terms: dict[int, int] = {}
-            for i in ixs:
-                assert i is not None
-                terms[i] = terms.get(i, 0) + 1
-            return Compare(tuple(sorted(terms.items())), "<=", 1)
+            return mutex_predicate(e, lambda r: self._resolve(scope, r))
         if isinstance(e, ast.BNot):
             inner = self._pred(scope, e.item)
             return None if inner is None else Not(inner)

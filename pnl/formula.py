@@ -133,6 +133,25 @@ def _check_ctl(e: ast.TExpr, under_quant: bool, diags: Diagnostics) -> None:
 # ---------------------------------------------------------------- AST -> formula
 
 
+def mutex_predicate(e: ast.Mutex, place: Callable[[ast.Ref], int | None]) -> Compare | None:
+    """``mutex(a, b, ...)`` as ``a + b + ... <= 1`` over the place indices ``place`` gives
+    its names (a place named twice counts twice); ``None`` if a name failed (``place``
+    reports it; every name is looked up).
+
+    >>> from pnl.span import NO_SPAN as S
+    >>> refs = tuple(ast.Ref((n,), S) for n in "bab")
+    >>> mutex_predicate(ast.Mutex(refs, S), lambda r: "ab".index(r.text))
+    Compare(terms=((0, 1), (1, 2)), op='<=', const=1)
+    """
+    ixs = [place(r) for r in e.refs]
+    terms: dict[int, int] = {}
+    for i in ixs:
+        if i is None:
+            return None
+        terms[i] = terms.get(i, 0) + 1
+    return Compare(tuple(sorted(terms.items())), "<=", 1)
+
+
 def to_formula(
     e: ast.TExpr,
     atom: Callable[[MarkingAtom], Predicate | None],
@@ -257,14 +276,7 @@ class _FlatNames:
         if isinstance(e, ast.BConst):
             return BoolConst(e.value)
         if isinstance(e, ast.Mutex):
-            ixs = [self.place(r) for r in e.refs]
-            if any(i is None for i in ixs):
-                return None
-            terms: dict[int, int] = {}
-            for i in ixs:
-                assert i is not None
-                terms[i] = terms.get(i, 0) + 1
-            return Compare(tuple(sorted(terms.items())), "<=", 1)
+            return mutex_predicate(e, self.place)
         left, right = self.linear(e.left), self.linear(e.right)
         if left is None or right is None:
             return None
@@ -391,6 +403,7 @@ __all__ = [
     "formula_from_text",
     "formula_text",
     "infer_logic",
+    "mutex_predicate",
     "parse_query",
     "property_query",
     "to_formula",
