@@ -133,13 +133,21 @@ class Resolver:
     def _kind(self, d: Definition, ref: ast.Ref) -> str | None:
         return d.kinds.get(ref.parts[0])
 
-    def place_ref(self, d: Definition, ref: ast.Ref, role: str) -> bool:
-        """Check that ``ref`` can name a place in ``d``; report and return False if not."""
+    def _head_verdict(
+        self, d: Definition, ref: ast.Ref, what: str, kinds: tuple[str, ...]
+    ) -> bool | None:
+        """What the first name of ``ref`` (which should name a ``what``) decides alone.
+
+        ``False`` after reporting a first name ``d`` does not declare (suggesting a name
+        of one of ``kinds``) or a qualified name whose first name is no instance; ``True``
+        for a qualified name through an instance (the elaborator checks the rest); ``None``
+        for one declared local name, whose kind the caller judges.
+        """
         head = ref.parts[0]
         kind = d.kinds.get(head)
         if kind is None:
-            cands = [n for n, k in d.kinds.items() if k in ("place", "port", "instance")]
-            self.diags.error(ref.span, f"undefined place '{head}'{_suggest(head, cands)}")
+            cands = [n for n, k in d.kinds.items() if k in kinds]
+            self.diags.error(ref.span, f"undefined {what} '{head}'{_suggest(head, cands)}")
             return False
         if len(ref.parts) > 1:
             if kind != "instance":
@@ -148,6 +156,15 @@ class Resolver:
                 )
                 return False
             return True  # checked by the elaborator
+        return None
+
+    def place_ref(self, d: Definition, ref: ast.Ref, role: str) -> bool:
+        """Check that ``ref`` can name a place in ``d``; report and return False if not."""
+        verdict = self._head_verdict(d, ref, "place", ("place", "port", "instance"))
+        if verdict is not None:
+            return verdict
+        head = ref.parts[0]
+        kind = d.kinds[head]
         if kind in ("place", "port"):
             return True
         if kind == "transition":
@@ -390,19 +407,11 @@ class Resolver:
 
     def transition_ref(self, d: Definition, ref: ast.Ref) -> bool:
         """Check that ``ref`` can name a transition in ``d``; report and return False if not."""
+        verdict = self._head_verdict(d, ref, "transition", ("transition", "instance"))
+        if verdict is not None:
+            return verdict
         head = ref.parts[0]
-        kind = d.kinds.get(head)
-        if kind is None:
-            cands = [n for n, k in d.kinds.items() if k in ("transition", "instance")]
-            self.diags.error(ref.span, f"undefined transition '{head}'{_suggest(head, cands)}")
-            return False
-        if len(ref.parts) > 1:
-            if kind != "instance":
-                self.diags.error(
-                    ref.span, f"'{head}' is {KIND_WORD[kind]}, not an instance: '{ref.text}'"
-                )
-                return False
-            return True  # checked by the elaborator
+        kind = d.kinds[head]
         if kind == "transition":
             return True
         if kind == "instance":
