@@ -37,7 +37,7 @@ import sys
 import tempfile
 from pathlib import Path
 from types import TracebackType
-from typing import BinaryIO
+from typing import BinaryIO, Self
 
 STDOUT = "-"
 
@@ -73,7 +73,32 @@ def current_umask() -> int:
     return mask
 
 
-class Output:
+class CommitOnExit:
+    """A ``with`` block around a writer: leaving it normally calls :meth:`commit`, leaving it
+    by an exception :meth:`abort` (then the exception goes on).  Subclasses define both."""
+
+    def commit(self) -> None:
+        raise NotImplementedError
+
+    def abort(self) -> None:
+        raise NotImplementedError
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        if exc_type is None:
+            self.commit()
+        else:
+            self.abort()
+
+
+class Output(CommitOnExit):
     """A binary output stream to ``path`` (see the module docstring); use it as a context.
 
     Leaving the ``with`` block normally commits (renames the temporary file onto the
@@ -149,20 +174,6 @@ class Output:
             except OSError:
                 pass
             self._tmp = None
-
-    def __enter__(self) -> Output:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        if exc_type is None:
-            self.commit()
-        else:
-            self.abort()
 
 
 def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> None:

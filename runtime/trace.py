@@ -16,10 +16,9 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from types import TracebackType
 from typing import Any, Protocol
 
-from pnl.fileio import Output
+from pnl.fileio import CommitOnExit, Output
 
 Record = dict[str, Any]
 
@@ -50,7 +49,7 @@ class MemoryTrace:
         pass
 
 
-class JsonlTrace:
+class JsonlTrace(CommitOnExit):
     """Streams records to ``path`` through :class:`pnl.fileio.Output`; :meth:`close` commits.
 
     A file is written to a temporary file beside it and renamed at :meth:`close`;
@@ -76,22 +75,10 @@ class JsonlTrace:
             self._done = True
             self._out.commit()
 
+    commit = close  # what leaving a ``with`` block normally does
+
     def abort(self) -> None:
         """Drop the temporary file (idempotent)."""
         if not self._done:
             self._done = True
             self._out.abort()
-
-    def __enter__(self) -> JsonlTrace:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        if exc_type is None:
-            self.close()
-        else:
-            self.abort()
