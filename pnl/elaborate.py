@@ -40,7 +40,7 @@ from pnl.ir import (
     Transition,
 )
 from pnl.limits import MAX_INSTANCE_DEPTH, MAX_INT, in_range, too_big
-from pnl.resolve import Definition
+from pnl.resolve import DeclKind, Definition
 from pnl.temporal import All, Exists, Finally, Formula, Globally
 from pnl.temporal import Atom as TAtom
 from pnl.temporal import Deadlock as TDeadlock
@@ -199,13 +199,13 @@ class Elaborator:
         ok = True
         for b in bindings:
             kind = target.kinds.get(b.name)
-            if kind == "param":
+            if kind is DeclKind.PARAM:
                 v = self._const(scope, b.value)
                 if v is None:
                     ok = False
                 else:
                     env[b.name] = v
-            elif kind == "port" and isinstance(b.value, ast.Ref):
+            elif kind is DeclKind.PORT and isinstance(b.value, ast.Ref):
                 ix = self._resolve(scope, b.value)
                 if ix is None:
                     ok = False
@@ -296,7 +296,7 @@ class Elaborator:
         if isinstance(e, ast.Ref):
             if len(e.parts) == 1 and e.parts[0] in scope.env:
                 return scope.env[e.parts[0]]
-            if len(e.parts) == 1 and scope.d.kinds.get(e.parts[0]) == "param":
+            if len(e.parts) == 1 and scope.d.kinds.get(e.parts[0]) is DeclKind.PARAM:
                 self.diags.error(e.span, f"parameter '{e.text}' is used before it has a value")
             return None
         if isinstance(e, ast.Neg):

@@ -14,6 +14,7 @@ All errors of the pass are collected and raised together.
 from __future__ import annotations
 
 import difflib
+import enum
 from dataclasses import dataclass, field
 
 from pnl import ast
@@ -21,13 +22,20 @@ from pnl.diagnostics import Diagnostics
 from pnl.formula import atoms, check_logic
 from pnl.span import Span
 
-KIND_WORD = {
-    "param": "a parameter",
-    "port": "a port",
-    "place": "a place",
-    "transition": "a transition",
-    "instance": "an instance",
-}
+
+class DeclKind(enum.Enum):
+    """What a name declared in a net or subnet is; ``value`` is how diagnostics call it.
+
+    Parameters, ports, places, transitions and instances (``instance`` declarations and
+    substitution transitions) share one namespace per definition.
+    """
+
+    PARAM = "a parameter"
+    PORT = "a port"
+    PLACE = "a place"
+    TRANSITION = "a transition"
+    INSTANCE = "an instance"
+
 
 # the arcs an `arc SRC KIND T;` statement adds to transition T
 _ARC_ROLE = {ast.ArcKind.NORMAL: "input", ast.ArcKind.INHIBIT: "inhibit", ast.ArcKind.READ: "read"}
@@ -38,7 +46,7 @@ class Definition:
     """A resolved subnet (or root net) definition."""
 
     decl: ast.NetDecl
-    kinds: dict[str, str] = field(default_factory=dict)  # name -> param|port|place|...
+    kinds: dict[str, DeclKind] = field(default_factory=dict)
     spans: dict[str, Span] = field(default_factory=dict)
     ports: dict[str, ast.PortDecl] = field(default_factory=dict)
     params: dict[str, ast.Param] = field(default_factory=dict)
@@ -77,34 +85,34 @@ class Resolver:
     def _declare(self, decl: ast.NetDecl) -> Definition:
         d = Definition(decl)
 
-        def add(name: str, kind: str, span: Span) -> None:
+        def add(name: str, kind: DeclKind, span: Span) -> None:
             if name in d.kinds:
                 first = d.spans[name]
                 self.diags.error(
                     span,
                     f"duplicate name '{name}' in {decl.name}: already declared as "
-                    f"{KIND_WORD[d.kinds[name]]} at line {first.line}",
+                    f"{d.kinds[name].value} at line {first.line}",
                 )
                 return
             d.kinds[name] = kind
             d.spans[name] = span
 
         for p in decl.params:
-            add(p.name, "param", p.span)
+            add(p.name, DeclKind.PARAM, p.span)
             d.params[p.name] = p
         for m in decl.members:
             if isinstance(m, ast.PortDecl):
                 if decl.is_root:
                     self.diags.error(m.span, f"the root net {decl.name} cannot have ports")
-                add(m.name, "port", m.span)
+                add(m.name, DeclKind.PORT, m.span)
                 d.ports.setdefault(m.name, m)
             elif isinstance(m, ast.PlaceDecl):
-                add(m.name, "place", m.span)
+                add(m.name, DeclKind.PLACE, m.span)
             elif isinstance(m, ast.TransDecl):
-                kind = "instance" if m.refinement is not None else "transition"
+                kind = DeclKind.INSTANCE if m.refinement is not None else DeclKind.TRANSITION
                 add(m.name, kind, m.span)
             elif isinstance(m, ast.InstDecl):
-                add(m.name, "instance", m.span)
+                add(m.name, DeclKind.INSTANCE, m.span)
         return d
 
     # -- pass 2: uses
@@ -130,11 +138,11 @@ class Resolver:
                 if isinstance(m, ast.PropDecl) and m.formula is not None:
                     self._check_formula(d, m.formula, m.kind.value)
 
-    def _kind(self, d: Definition, ref: ast.Ref) -> str | None:
+    def _kind(self, d: Definition, ref: ast.Ref) -> DeclKind | None:
         return d.kinds.get(ref.parts[0])
 
     def _head_verdict(
-        self, d: Definition, ref: ast.Ref, what: str, kinds: tuple[str, ...]
+        self, d: Definition, ref: ast.Ref, what: str, kinds: tuple[DeclKind, ...]
     ) -> bool | None:
         """What the first name of ``ref`` (which should name a ``what``) decides alone.
 
@@ -150,9 +158,9 @@ class Resolver:
             self.diags.error(ref.span, f"undefined {what} '{head}'{_suggest(head, cands)}")
             return False
         if len(ref.parts) > 1:
-            if kind != "instance":
+            if kind is not DeclKind.INSTANCE:
                 self.diags.error(
-                    ref.span, f"'{head}' is {KIND_WORD[kind]}, not an instance: '{ref.text}'"
+                    ref.span, f"'{head}' is {kind.value}, not an instance: '{ref.text}'"
                 )
                 return False
             return True  # checked by the elaborator
@@ -160,16 +168,18 @@ class Resolver:
 
     def place_ref(self, d: Definition, ref: ast.Ref, role: str) -> bool:
         """Check that ``ref`` can name a place in ``d``; report and return False if not."""
-        verdict = self._head_verdict(d, ref, "place", ("place", "port", "instance"))
+        verdict = self._head_verdict(
+            d, ref, "place", (DeclKind.PLACE, DeclKind.PORT, DeclKind.INSTANCE)
+        )
         if verdict is not None:
             return verdict
         head = ref.parts[0]
         kind = d.kinds[head]
-        if kind in ("place", "port"):
+        if kind in (DeclKind.PLACE, DeclKind.PORT):
             return True
-        if kind == "transition":
+        if kind is DeclKind.TRANSITION:
             self.diags.error(ref.span, f"arc between two transitions: '{head}' is a transition")
-        elif kind == "instance":
+        elif kind is DeclKind.INSTANCE:
             self.diags.error(
                 ref.span, f"'{head}' is an instance, not a place (name one of its places)"
             )
@@ -179,7 +189,7 @@ class Resolver:
 
     def _check_port_use(self, d: Definition, arc: ast.Arc, role: str) -> None:
         head = arc.ref.parts[0]
-        if len(arc.ref.parts) != 1 or d.kinds.get(head) != "port":
+        if len(arc.ref.parts) != 1 or d.kinds.get(head) is not DeclKind.PORT:
             return
         port = d.ports[head]
         if port.kind is ast.PortKind.IN and role == "output":
@@ -240,8 +250,8 @@ class Resolver:
 
     def _check_arc_decl(self, d: Definition, a: ast.ArcDecl) -> None:
         src, dst = a.source.ref, a.target.ref
-        sk = self._kind(d, src) if len(src.parts) == 1 else "place"
-        tk = self._kind(d, dst) if len(dst.parts) == 1 else "place"
+        sk = self._kind(d, src) if len(src.parts) == 1 else DeclKind.PLACE
+        tk = self._kind(d, dst) if len(dst.parts) == 1 else DeclKind.PLACE
         for ref, kind in ((src, sk), (dst, tk)):
             if kind is None:
                 cands = list(d.kinds)
@@ -249,12 +259,12 @@ class Resolver:
                 self.diags.error(ref.span, f"undefined name '{head}'{_suggest(head, cands)}")
         if sk is None or tk is None:
             return
-        placeish = ("place", "port")
+        placeish = (DeclKind.PLACE, DeclKind.PORT)
         if a.source.weight is not None and a.target.weight is not None:
             self.diags.error(a.span, "give the arc weight on one side only")
         if a.kind is not ast.ArcKind.NORMAL:
             what = "an inhibitor" if a.kind is ast.ArcKind.INHIBIT else "a read"
-            if sk == "transition":
+            if sk is DeclKind.TRANSITION:
                 self.diags.error(
                     src.span,
                     f"{what} arc must go from a place to a transition; '{src.text}' is a "
@@ -269,17 +279,17 @@ class Resolver:
                 a.span, f"arc between two places: '{src.text}' and '{dst.text}' are places"
             )
             return
-        if sk == "transition" and tk == "transition":
+        if sk is DeclKind.TRANSITION and tk is DeclKind.TRANSITION:
             self.diags.error(
                 a.span,
                 f"arc between two transitions: '{src.text}' and '{dst.text}' are transitions",
             )
             return
         for ref, kind in ((src, sk), (dst, tk)):
-            if kind not in ("place", "port", "transition"):
-                self.diags.error(ref.span, f"'{ref.text}' is {KIND_WORD[kind]}, not a node")
+            if kind not in (DeclKind.PLACE, DeclKind.PORT, DeclKind.TRANSITION):
+                self.diags.error(ref.span, f"'{ref.text}' is {kind.value}, not a node")
                 return
-        if tk == "transition":
+        if tk is DeclKind.TRANSITION:
             role = _ARC_ROLE[a.kind]
             tname, arc = dst.text, ast.Arc(a.source.weight or a.target.weight, src, a.span)
         else:
@@ -314,9 +324,9 @@ class Resolver:
                 continue
             bound[b.name] = b.span
             kind = target.kinds.get(b.name)
-            if kind == "param":
+            if kind is DeclKind.PARAM:
                 self._check_int_expr(d, b.value)
-            elif kind == "port":
+            elif kind is DeclKind.PORT:
                 port_kind = target.ports[b.name].kind
                 if subst is not None and port_kind is not ast.PortKind.SHARED:
                     self.diags.error(
@@ -330,7 +340,7 @@ class Resolver:
                 else:
                     self.place_ref(d, b.value, "port binding")
             else:
-                cands = [n for n, k in target.kinds.items() if k in ("param", "port")]
+                cands = [n for n, k in target.kinds.items() if k in (DeclKind.PARAM, DeclKind.PORT)]
                 self.diags.error(
                     b.span,
                     f"port mismatch: subnet {subnet} has no port or parameter "
@@ -370,7 +380,7 @@ class Resolver:
         for e in _leaves(top):
             if not isinstance(e, ast.Ref):
                 continue
-            if len(e.parts) > 1 or d.kinds.get(e.parts[0]) != "param":
+            if len(e.parts) > 1 or d.kinds.get(e.parts[0]) is not DeclKind.PARAM:
                 kind = d.kinds.get(e.parts[0])
                 if kind is None:
                     cands = list(d.params)
@@ -379,7 +389,7 @@ class Resolver:
                     )
                 else:
                     self.diags.error(
-                        e.span, f"'{e.text}' is {KIND_WORD[kind]}; a constant is needed here"
+                        e.span, f"'{e.text}' is {kind.value}; a constant is needed here"
                     )
 
     def _check_bexpr(self, d: Definition, e: ast.BExpr) -> None:
@@ -407,25 +417,25 @@ class Resolver:
 
     def transition_ref(self, d: Definition, ref: ast.Ref) -> bool:
         """Check that ``ref`` can name a transition in ``d``; report and return False if not."""
-        verdict = self._head_verdict(d, ref, "transition", ("transition", "instance"))
+        verdict = self._head_verdict(d, ref, "transition", (DeclKind.TRANSITION, DeclKind.INSTANCE))
         if verdict is not None:
             return verdict
         head = ref.parts[0]
         kind = d.kinds[head]
-        if kind == "transition":
+        if kind is DeclKind.TRANSITION:
             return True
-        if kind == "instance":
+        if kind is DeclKind.INSTANCE:
             self.diags.error(
                 ref.span, f"'{head}' is an instance, not a transition (name one of its transitions)"
             )
         else:
-            self.diags.error(ref.span, f"'{head}' is {KIND_WORD[kind]}, not a transition")
+            self.diags.error(ref.span, f"'{head}' is {kind.value}, not a transition")
         return False
 
     def _check_lin(self, d: Definition, top: ast.Expr) -> None:
         for e in _leaves(top):
             if isinstance(e, ast.Ref):
-                if len(e.parts) == 1 and d.kinds.get(e.parts[0]) == "param":
+                if len(e.parts) == 1 and d.kinds.get(e.parts[0]) is DeclKind.PARAM:
                     continue
                 self.place_ref(d, e, "property")
             elif isinstance(e, ast.Str):
