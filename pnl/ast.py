@@ -4,9 +4,10 @@ Produced by :mod:`pnl.parser`, consumed by :mod:`pnl.elaborate`.  Integer
 expressions (weights, markings, delays, parameters) and marking predicates
 (properties) share one expression type; what a name means (parameter or
 place) is decided by the elaborator from the context.  The kind of a delay, a
-port, an arc statement or a property is an enum member (the IR's own
-:class:`~pnl.ir.TimingKind` and :class:`~pnl.ir.PropertyKind` where it has one),
-whose ``value`` is the word of the source.
+port, an arc statement, a host place or a property is an enum member (the IR's own
+:class:`~pnl.ir.TimingKind`, :class:`~pnl.ir.HostRole` and
+:class:`~pnl.ir.PropertyKind` where it has one), whose ``value`` is the word of the
+source.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass
 
-from pnl.ir import PropertyKind, TimingKind
+from pnl.ir import HostRole, PropertyKind, TimingKind
 from pnl.span import Source, Span
 
 # ----------------------------------------------------------------- expressions
@@ -242,7 +243,7 @@ class PlaceDecl:
     name: str
     initial: Expr | None
     capacity: Expr | None
-    host: str | None  # "in" | "out"
+    host: HostRole  # NONE without a `host in` / `host out` option
     span: Span
 
 

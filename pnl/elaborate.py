@@ -26,7 +26,6 @@ from pnl.ir import (
     Compare,
     Final,
     HostCall,
-    HostRole,
     Instance,
     Net,
     Not,
@@ -381,11 +380,17 @@ class Elaborator:
                     f"place {p.name} starts with {initial} tokens, more than its capacity "
                     f"{capacity}",
                 )
-        host = {None: HostRole.NONE, "in": HostRole.INPUT, "out": HostRole.OUTPUT}[p.host]
         ix = len(self.places)
         self.places.append(
             Place(
-                ix, scope.qualify(p.name), scope.path, p.name, initial or 0, capacity, host, p.span
+                ix,
+                scope.qualify(p.name),
+                scope.path,
+                p.name,
+                initial or 0,
+                capacity,
+                p.host,
+                p.span,
             )
         )
         scope.names[p.name] = ix

@@ -20,7 +20,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from pnl import ast
 from pnl.diagnostics import Diagnostics
-from pnl.ir import PropertyKind, TimingKind
+from pnl.ir import HostRole, PropertyKind, TimingKind
 from pnl.lexer import PnlLexer
 from pnl.limits import MAX_DEPTH, MAX_INT, MAX_LITERAL_DIGITS
 from pnl.span import Source, Span
@@ -140,7 +140,7 @@ class _ToAst(Transformer[Token, Any]):
 
     def place_item(self, ch: list[Any]) -> ast.PlaceDecl:
         capacity: ast.Expr | None = None
-        host: str | None = None
+        host = HostRole.NONE
         for opt, value in ch[2:]:
             if opt == "capacity":
                 capacity = value
@@ -154,8 +154,8 @@ class _ToAst(Transformer[Token, Any]):
     def host(self, ch: list[Any]) -> tuple[str, Any]:
         return ("host", ch[0])
 
-    def host_dir(self, ch: list[Token]) -> str:
-        return str(ch[0])
+    def host_dir(self, ch: list[Token]) -> HostRole:
+        return HostRole(str(ch[0]))
 
     def trans_decl(self, ch: list[Any]) -> ast.TransDecl:
         inputs, outputs = ch[1] if ch[1] is not None else ((), ())
