@@ -147,6 +147,41 @@ def test_properties_and_finals() -> None:
     assert evaluate(net.finals[0].predicate, m1)
 
 
+def test_the_ast_carries_kinds_as_enum_members() -> None:
+    from pnl import ast
+    from pnl.parser import parse
+    from pnl.span import Source
+
+    text = """subnet S { port in a; port out b; port shared c; transition T: a -> b; }
+    net N {
+        place A = 1 host in, B host out, C;
+        transition T; transition U: A -> B delay 2; transition V: A -> B delay 1 + exp(2);
+        transition W: A -> B delay uniform(1, 3);
+        arc A -> T; arc B -o T; arc C -- T;
+        property d: deadlock_free; property b: bound A <= 1; property i: invariant A <= 1;
+        property r: reachable B > 0; property c: ctl AG A <= 1; property l: ltl G A <= 1;
+    }"""
+    sub, net = parse(Source("k.pnl", text)).nets
+    ms = net.members
+    kinds = [m.kind for m in sub.members if isinstance(m, ast.PortDecl)]
+    assert kinds == [ast.PortKind.IN, ast.PortKind.OUT, ast.PortKind.SHARED]
+    hosts = [m.host for m in ms if isinstance(m, ast.PlaceDecl)]
+    assert hosts == [HostRole.INPUT, HostRole.OUTPUT, HostRole.NONE]
+    delays = [
+        o.delay.kind
+        for m in ms
+        if isinstance(m, ast.TransDecl)
+        for o in m.options
+        if isinstance(o, ast.DelayOption)
+    ]
+    assert delays == [TimingKind.FIXED, TimingKind.EXPONENTIAL, TimingKind.UNIFORM]
+    arcs = [m.kind for m in ms if isinstance(m, ast.ArcDecl)]
+    assert arcs == [ast.ArcKind.NORMAL, ast.ArcKind.INHIBIT, ast.ArcKind.READ]
+    props = [m.kind for m in ms if isinstance(m, ast.PropDecl)]
+    words = ["deadlock_free", "bound", "invariant", "reachable", "ctl", "ltl"]
+    assert props == [PropertyKind(w) for w in words]  # the word of the source is the value
+
+
 def test_firing_rule_inhibitor_read_capacity() -> None:
     net = pnl.loads(
         """net N {
