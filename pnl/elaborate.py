@@ -18,7 +18,7 @@ from dataclasses import dataclass, field, replace
 
 from pnl import ast
 from pnl.diagnostics import Diagnostics
-from pnl.formula import to_formula, with_logic
+from pnl.formula import mutex_predicate, to_formula, with_logic
 from pnl.ir import (
     IMMEDIATE,
     And,
@@ -26,7 +26,6 @@ from pnl.ir import (
     Compare,
     Final,
     HostCall,
-    HostRole,
     Instance,
     Net,
     Not,
@@ -40,7 +39,7 @@ from pnl.ir import (
     Transition,
 )
 from pnl.limits import MAX_INSTANCE_DEPTH, MAX_INT, in_range, too_big
-from pnl.resolve import Definition
+from pnl.resolve import DeclKind, Definition
 from pnl.temporal import All, Exists, Finally, Formula, Globally
 from pnl.temporal import Atom as TAtom
 from pnl.temporal import Deadlock as TDeadlock
@@ -199,13 +198,13 @@ class Elaborator:
         ok = True
         for b in bindings:
             kind = target.kinds.get(b.name)
-            if kind == "param":
+            if kind is DeclKind.PARAM:
                 v = self._const(scope, b.value)
                 if v is None:
                     ok = False
                 else:
                     env[b.name] = v
-            elif kind == "port" and isinstance(b.value, ast.Ref):
+            elif kind is DeclKind.PORT and isinstance(b.value, ast.Ref):
                 ix = self._resolve(scope, b.value)
                 if ix is None:
                     ok = False
@@ -221,8 +220,11 @@ class Elaborator:
                 else:
                     env[p.name] = v
         if isinstance(member, ast.TransDecl):
-            for kind, arcs in (("in", member.inputs), ("out", member.outputs)):
-                pds = target.ports_of_kind(kind)
+            for direction, arcs in (
+                (ast.PortKind.IN, member.inputs),
+                (ast.PortKind.OUT, member.outputs),
+            ):
+                pds = target.ports_of_kind(direction)
                 if len(pds) != len(arcs):
                     return None  # reported by the resolver
                 for pd, arc in zip(pds, arcs, strict=True):
@@ -240,67 +242,49 @@ class Elaborator:
         return self._scope(target, path, env, ports, (*scope.stack, subnet))
 
     # ------------------------------------------------------------ resolution
-    def _resolve(self, scope: Scope, ref: ast.Ref, full: ast.Ref | None = None) -> int | None:
+    def _resolve(self, scope: Scope, ref: ast.Ref) -> int | None:
         """The place index ``ref`` names in ``scope`` (None after reporting)."""
-        full = full or ref
-        head = ref.parts[0]
-        if len(ref.parts) == 1:
-            if head in scope.names:
-                return scope.names[head]
-            if full is not ref:
-                kind = scope.d.kinds.get(head)
-                what = f"has no place '{head}'" if kind is None else f"'{head}' is not a place"
-                self.diags.error(
-                    full.span,
-                    f"in '{full.text}': instance '{'.'.join(scope.path)}' of {scope.d.name} {what}",
-                )
-            return None
-        if head not in scope.pending:
-            if full is not ref:
-                self.diags.error(
-                    full.span,
-                    f"in '{full.text}': instance '{'.'.join(scope.path)}' of {scope.d.name} "
-                    f"has no instance '{head}'",
-                )
-            return None
-        child = self._child(scope, head)
-        if child is None:
-            return None
-        return self._resolve(child, ast.Ref(ref.parts[1:], ref.span), full)
+        return self._lookup(scope, ref, "place")
 
-    def _resolve_transition(
-        self, scope: Scope, ref: ast.Ref, full: ast.Ref | None = None
-    ) -> int | None:
+    def _resolve_transition(self, scope: Scope, ref: ast.Ref) -> int | None:
         """The transition index ``ref`` names in ``scope`` (None after reporting)."""
-        full = full or ref
-        head = ref.parts[0]
-        if len(ref.parts) == 1:
-            if head in scope.tnames:
-                return scope.tnames[head]
-            if full is not ref:
-                kind = scope.d.kinds.get(head)
-                what = (
-                    f"has no transition '{head}'"
-                    if kind is None
-                    else f"'{head}' is not a transition"
-                )
-                self.diags.error(
-                    full.span,
-                    f"in '{full.text}': instance '{'.'.join(scope.path)}' of {scope.d.name} {what}",
-                )
-            return None
-        if head not in scope.pending:
-            if full is not ref:
-                self.diags.error(
-                    full.span,
-                    f"in '{full.text}': instance '{'.'.join(scope.path)}' of {scope.d.name} "
-                    f"has no instance '{head}'",
-                )
-            return None
-        child = self._child(scope, head)
-        if child is None:
-            return None
-        return self._resolve_transition(child, ast.Ref(ref.parts[1:], ref.span), full)
+        return self._lookup(scope, ref, "transition")
+
+    def _lookup(self, scope: Scope, ref: ast.Ref, what: str) -> int | None:
+        """The index of the ``what`` (``place`` or ``transition``) that ``ref`` names in
+        ``scope``, through the instances its qualifiers name (expanded on first use).
+
+        ``None`` if there is none; a name inside an instance is reported here, a local
+        name was reported by the resolver.
+        """
+        here = scope
+        for depth, head in enumerate(ref.parts[:-1]):
+            if head not in here.pending:
+                if depth:
+                    self._not_in_instance(ref, here, f"has no instance '{head}'")
+                return None
+            child = self._child(here, head)
+            if child is None:
+                return None
+            here = child
+        name = ref.parts[-1]
+        table = here.names if what == "place" else here.tnames
+        if name in table:
+            return table[name]
+        if len(ref.parts) > 1:
+            kind = here.d.kinds.get(name)
+            self._not_in_instance(
+                ref,
+                here,
+                f"has no {what} '{name}'" if kind is None else f"'{name}' is not a {what}",
+            )
+        return None
+
+    def _not_in_instance(self, ref: ast.Ref, scope: Scope, what: str) -> None:
+        self.diags.error(
+            ref.span,
+            f"in '{ref.text}': instance '{'.'.join(scope.path)}' of {scope.d.name} {what}",
+        )
 
     # ------------------------------------------------------------ values
     def _const(self, scope: Scope, e: ast.Expr) -> Value | None:
@@ -311,7 +295,7 @@ class Elaborator:
         if isinstance(e, ast.Ref):
             if len(e.parts) == 1 and e.parts[0] in scope.env:
                 return scope.env[e.parts[0]]
-            if len(e.parts) == 1 and scope.d.kinds.get(e.parts[0]) == "param":
+            if len(e.parts) == 1 and scope.d.kinds.get(e.parts[0]) is DeclKind.PARAM:
                 self.diags.error(e.span, f"parameter '{e.text}' is used before it has a value")
             return None
         if isinstance(e, ast.Neg):
@@ -396,11 +380,17 @@ class Elaborator:
                     f"place {p.name} starts with {initial} tokens, more than its capacity "
                     f"{capacity}",
                 )
-        host = {None: HostRole.NONE, "in": HostRole.INPUT, "out": HostRole.OUTPUT}[p.host]
         ix = len(self.places)
         self.places.append(
             Place(
-                ix, scope.qualify(p.name), scope.path, p.name, initial or 0, capacity, host, p.span
+                ix,
+                scope.qualify(p.name),
+                scope.path,
+                p.name,
+                initial or 0,
+                capacity,
+                p.host,
+                p.span,
             )
         )
         scope.names[p.name] = ix
@@ -422,11 +412,11 @@ class Elaborator:
         return tuple(sorted(merged.items()))
 
     def _timing(self, scope: Scope, d: ast.Delay) -> Timing | None:
-        if d.kind == "fixed":
+        if d.kind is TimingKind.FIXED:
             assert d.first is not None
             v = self._int(scope, d.first, "delay", 0)
             return None if v is None else Timing(TimingKind.FIXED, delay=v)
-        if d.kind == "uniform":
+        if d.kind is TimingKind.UNIFORM:
             assert d.first is not None and d.second is not None
             lo = self._int(scope, d.first, "uniform lower bound", 0)
             hi = self._int(scope, d.second, "uniform upper bound", 0)
@@ -516,7 +506,7 @@ class Elaborator:
     # ------------------------------------------------------------ properties
     def _property(self, scope: Scope, p: ast.PropDecl) -> None:
         name = scope.qualify(p.name)
-        if p.kind == "deadlock_free":  # its formula names the finals: filled in by run()
+        if p.kind is PropertyKind.DEADLOCK_FREE:  # its formula names the finals: filled in by run()
             self.properties.append(Property(name, PropertyKind.DEADLOCK_FREE, None, p.span))
             return
         if p.formula is not None:
@@ -526,14 +516,14 @@ class Elaborator:
                 lambda r: self._resolve_transition(scope, r),
             )
             if f is not None:
-                kind = PropertyKind.CTL if p.kind == "ctl" else PropertyKind.LTL
-                self.properties.append(Property(name, kind, None, p.span, with_logic(f, p.kind)))
+                formula = with_logic(f, p.kind.value)
+                self.properties.append(Property(name, p.kind, None, p.span, formula))
             return
         assert p.expr is not None
         pred = self._pred(scope, p.expr)
         if pred is None:
             return
-        if p.kind == "bound":
+        if p.kind is PropertyKind.BOUND:
             bound = _as_upper_bound(pred)
             if bound is None:
                 self.diags.error(
@@ -542,29 +532,15 @@ class Elaborator:
                 )
                 return
             pred = bound
-        kind = {
-            "bound": PropertyKind.BOUND,
-            "invariant": PropertyKind.INVARIANT,
-            "reachable": PropertyKind.REACHABLE,
-        }[p.kind]
-        formula: Formula = TAtom(pred)
-        formula = (
-            Exists(Finally(formula)) if kind is PropertyKind.REACHABLE else All(Globally(formula))
-        )
-        self.properties.append(Property(name, kind, pred, p.span, formula))
+        atom = TAtom(pred)
+        formula = Exists(Finally(atom)) if p.kind is PropertyKind.REACHABLE else All(Globally(atom))
+        self.properties.append(Property(name, p.kind, pred, p.span, formula))
 
     def _pred(self, scope: Scope, e: ast.BExpr) -> Predicate | None:
         if isinstance(e, ast.BConst):
             return BoolConst(e.value)
         if isinstance(e, ast.Mutex):
-            ixs = [self._resolve(scope, r) for r in e.refs]
-            if any(i is None for i in ixs):
-                return None
-            terms: dict[int, int] = {}
-            for i in ixs:
-                assert i is not None
-                terms[i] = terms.get(i, 0) + 1
-            return Compare(tuple(sorted(terms.items())), "<=", 1)
+            return mutex_predicate(e, lambda r: self._resolve(scope, r))
         if isinstance(e, ast.BNot):
             inner = self._pred(scope, e.item)
             return None if inner is None else Not(inner)

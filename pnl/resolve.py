@@ -14,6 +14,7 @@ All errors of the pass are collected and raised together.
 from __future__ import annotations
 
 import difflib
+import enum
 from dataclasses import dataclass, field
 
 from pnl import ast
@@ -21,13 +22,23 @@ from pnl.diagnostics import Diagnostics
 from pnl.formula import atoms, check_logic
 from pnl.span import Span
 
-KIND_WORD = {
-    "param": "a parameter",
-    "port": "a port",
-    "place": "a place",
-    "transition": "a transition",
-    "instance": "an instance",
-}
+
+class DeclKind(enum.Enum):
+    """What a name declared in a net or subnet is; ``value`` is how diagnostics call it.
+
+    Parameters, ports, places, transitions and instances (``instance`` declarations and
+    substitution transitions) share one namespace per definition.
+    """
+
+    PARAM = "a parameter"
+    PORT = "a port"
+    PLACE = "a place"
+    TRANSITION = "a transition"
+    INSTANCE = "an instance"
+
+
+# the arcs an `arc SRC KIND T;` statement adds to transition T
+_ARC_ROLE = {ast.ArcKind.NORMAL: "input", ast.ArcKind.INHIBIT: "inhibit", ast.ArcKind.READ: "read"}
 
 
 @dataclass
@@ -35,7 +46,7 @@ class Definition:
     """A resolved subnet (or root net) definition."""
 
     decl: ast.NetDecl
-    kinds: dict[str, str] = field(default_factory=dict)  # name -> param|port|place|...
+    kinds: dict[str, DeclKind] = field(default_factory=dict)
     spans: dict[str, Span] = field(default_factory=dict)
     ports: dict[str, ast.PortDecl] = field(default_factory=dict)
     params: dict[str, ast.Param] = field(default_factory=dict)
@@ -46,8 +57,8 @@ class Definition:
     def name(self) -> str:
         return self.decl.name
 
-    def ports_of_kind(self, kind: str) -> list[ast.PortDecl]:
-        return [p for p in self.ports.values() if p.kind == kind]
+    def ports_of_kind(self, kind: ast.PortKind) -> list[ast.PortDecl]:
+        return [p for p in self.ports.values() if p.kind is kind]
 
 
 def _suggest(name: str, candidates: list[str]) -> str:
@@ -74,34 +85,34 @@ class Resolver:
     def _declare(self, decl: ast.NetDecl) -> Definition:
         d = Definition(decl)
 
-        def add(name: str, kind: str, span: Span) -> None:
+        def add(name: str, kind: DeclKind, span: Span) -> None:
             if name in d.kinds:
                 first = d.spans[name]
                 self.diags.error(
                     span,
                     f"duplicate name '{name}' in {decl.name}: already declared as "
-                    f"{KIND_WORD[d.kinds[name]]} at line {first.line}",
+                    f"{d.kinds[name].value} at line {first.line}",
                 )
                 return
             d.kinds[name] = kind
             d.spans[name] = span
 
         for p in decl.params:
-            add(p.name, "param", p.span)
+            add(p.name, DeclKind.PARAM, p.span)
             d.params[p.name] = p
         for m in decl.members:
             if isinstance(m, ast.PortDecl):
                 if decl.is_root:
                     self.diags.error(m.span, f"the root net {decl.name} cannot have ports")
-                add(m.name, "port", m.span)
+                add(m.name, DeclKind.PORT, m.span)
                 d.ports.setdefault(m.name, m)
             elif isinstance(m, ast.PlaceDecl):
-                add(m.name, "place", m.span)
+                add(m.name, DeclKind.PLACE, m.span)
             elif isinstance(m, ast.TransDecl):
-                kind = "instance" if m.refinement is not None else "transition"
+                kind = DeclKind.INSTANCE if m.refinement is not None else DeclKind.TRANSITION
                 add(m.name, kind, m.span)
             elif isinstance(m, ast.InstDecl):
-                add(m.name, "instance", m.span)
+                add(m.name, DeclKind.INSTANCE, m.span)
         return d
 
     # -- pass 2: uses
@@ -125,31 +136,50 @@ class Resolver:
                 if m.expr is not None:
                     self._check_bexpr(d, m.expr)
                 if isinstance(m, ast.PropDecl) and m.formula is not None:
-                    self._check_formula(d, m.formula, m.kind)
+                    self._check_formula(d, m.formula, m.kind.value)
 
-    def _kind(self, d: Definition, ref: ast.Ref) -> str | None:
+    def _kind(self, d: Definition, ref: ast.Ref) -> DeclKind | None:
         return d.kinds.get(ref.parts[0])
 
-    def place_ref(self, d: Definition, ref: ast.Ref, role: str) -> bool:
-        """Check that ``ref`` can name a place in ``d``; report and return False if not."""
+    def _head_verdict(
+        self, d: Definition, ref: ast.Ref, what: str, kinds: tuple[DeclKind, ...]
+    ) -> bool | None:
+        """What the first name of ``ref`` (which should name a ``what``) decides alone.
+
+        ``False`` after reporting a first name ``d`` does not declare (suggesting a name
+        of one of ``kinds``) or a qualified name whose first name is no instance; ``True``
+        for a qualified name through an instance (the elaborator checks the rest); ``None``
+        for one declared local name, whose kind the caller judges.
+        """
         head = ref.parts[0]
         kind = d.kinds.get(head)
         if kind is None:
-            cands = [n for n, k in d.kinds.items() if k in ("place", "port", "instance")]
-            self.diags.error(ref.span, f"undefined place '{head}'{_suggest(head, cands)}")
+            cands = [n for n, k in d.kinds.items() if k in kinds]
+            self.diags.error(ref.span, f"undefined {what} '{head}'{_suggest(head, cands)}")
             return False
         if len(ref.parts) > 1:
-            if kind != "instance":
+            if kind is not DeclKind.INSTANCE:
                 self.diags.error(
-                    ref.span, f"'{head}' is {KIND_WORD[kind]}, not an instance: '{ref.text}'"
+                    ref.span, f"'{head}' is {kind.value}, not an instance: '{ref.text}'"
                 )
                 return False
             return True  # checked by the elaborator
-        if kind in ("place", "port"):
+        return None
+
+    def place_ref(self, d: Definition, ref: ast.Ref, role: str) -> bool:
+        """Check that ``ref`` can name a place in ``d``; report and return False if not."""
+        verdict = self._head_verdict(
+            d, ref, "place", (DeclKind.PLACE, DeclKind.PORT, DeclKind.INSTANCE)
+        )
+        if verdict is not None:
+            return verdict
+        head = ref.parts[0]
+        kind = d.kinds[head]
+        if kind in (DeclKind.PLACE, DeclKind.PORT):
             return True
-        if kind == "transition":
+        if kind is DeclKind.TRANSITION:
             self.diags.error(ref.span, f"arc between two transitions: '{head}' is a transition")
-        elif kind == "instance":
+        elif kind is DeclKind.INSTANCE:
             self.diags.error(
                 ref.span, f"'{head}' is an instance, not a place (name one of its places)"
             )
@@ -159,16 +189,16 @@ class Resolver:
 
     def _check_port_use(self, d: Definition, arc: ast.Arc, role: str) -> None:
         head = arc.ref.parts[0]
-        if len(arc.ref.parts) != 1 or d.kinds.get(head) != "port":
+        if len(arc.ref.parts) != 1 or d.kinds.get(head) is not DeclKind.PORT:
             return
         port = d.ports[head]
-        if port.kind == "in" and role == "output":
+        if port.kind is ast.PortKind.IN and role == "output":
             self.diags.error(
                 arc.ref.span,
                 f"port mismatch: '{head}' is an in port of {d.name}; the subnet may not put "
                 "tokens into it (make it 'shared')",
             )
-        if port.kind == "out" and role == "input":
+        if port.kind is ast.PortKind.OUT and role == "input":
             self.diags.error(
                 arc.ref.span,
                 f"port mismatch: '{head}' is an out port of {d.name}; the subnet may not take "
@@ -220,8 +250,8 @@ class Resolver:
 
     def _check_arc_decl(self, d: Definition, a: ast.ArcDecl) -> None:
         src, dst = a.source.ref, a.target.ref
-        sk = self._kind(d, src) if len(src.parts) == 1 else "place"
-        tk = self._kind(d, dst) if len(dst.parts) == 1 else "place"
+        sk = self._kind(d, src) if len(src.parts) == 1 else DeclKind.PLACE
+        tk = self._kind(d, dst) if len(dst.parts) == 1 else DeclKind.PLACE
         for ref, kind in ((src, sk), (dst, tk)):
             if kind is None:
                 cands = list(d.kinds)
@@ -229,12 +259,12 @@ class Resolver:
                 self.diags.error(ref.span, f"undefined name '{head}'{_suggest(head, cands)}")
         if sk is None or tk is None:
             return
-        placeish = ("place", "port")
+        placeish = (DeclKind.PLACE, DeclKind.PORT)
         if a.source.weight is not None and a.target.weight is not None:
             self.diags.error(a.span, "give the arc weight on one side only")
-        if a.kind in ("-o", "--"):
-            what = "an inhibitor" if a.kind == "-o" else "a read"
-            if sk == "transition":
+        if a.kind is not ast.ArcKind.NORMAL:
+            what = "an inhibitor" if a.kind is ast.ArcKind.INHIBIT else "a read"
+            if sk is DeclKind.TRANSITION:
                 self.diags.error(
                     src.span,
                     f"{what} arc must go from a place to a transition; '{src.text}' is a "
@@ -249,18 +279,18 @@ class Resolver:
                 a.span, f"arc between two places: '{src.text}' and '{dst.text}' are places"
             )
             return
-        if sk == "transition" and tk == "transition":
+        if sk is DeclKind.TRANSITION and tk is DeclKind.TRANSITION:
             self.diags.error(
                 a.span,
                 f"arc between two transitions: '{src.text}' and '{dst.text}' are transitions",
             )
             return
         for ref, kind in ((src, sk), (dst, tk)):
-            if kind not in ("place", "port", "transition"):
-                self.diags.error(ref.span, f"'{ref.text}' is {KIND_WORD[kind]}, not a node")
+            if kind not in (DeclKind.PLACE, DeclKind.PORT, DeclKind.TRANSITION):
+                self.diags.error(ref.span, f"'{ref.text}' is {kind.value}, not a node")
                 return
-        if tk == "transition":
-            role = {"->": "input", "-o": "inhibit", "--": "read"}[a.kind]
+        if tk is DeclKind.TRANSITION:
+            role = _ARC_ROLE[a.kind]
             tname, arc = dst.text, ast.Arc(a.source.weight or a.target.weight, src, a.span)
         else:
             role, tname = "output", src.text
@@ -294,22 +324,23 @@ class Resolver:
                 continue
             bound[b.name] = b.span
             kind = target.kinds.get(b.name)
-            if kind == "param":
+            if kind is DeclKind.PARAM:
                 self._check_int_expr(d, b.value)
-            elif kind == "port":
-                if subst is not None and target.ports[b.name].kind in ("in", "out"):
+            elif kind is DeclKind.PORT:
+                port_kind = target.ports[b.name].kind
+                if subst is not None and port_kind is not ast.PortKind.SHARED:
                     self.diags.error(
                         b.span,
-                        f"port mismatch: '{b.name}' is an {target.ports[b.name].kind} port; a "
+                        f"port mismatch: '{b.name}' is an {port_kind.value} port; a "
                         f"substitution transition binds it to its own "
-                        f"{'input' if target.ports[b.name].kind == 'in' else 'output'} places",
+                        f"{'input' if port_kind is ast.PortKind.IN else 'output'} places",
                     )
                 elif not isinstance(b.value, ast.Ref):
                     self.diags.error(b.value.span, f"port '{b.name}' must be bound to a place")
                 else:
                     self.place_ref(d, b.value, "port binding")
             else:
-                cands = [n for n, k in target.kinds.items() if k in ("param", "port")]
+                cands = [n for n, k in target.kinds.items() if k in (DeclKind.PARAM, DeclKind.PORT)]
                 self.diags.error(
                     b.span,
                     f"port mismatch: subnet {subnet} has no port or parameter "
@@ -326,16 +357,20 @@ class Resolver:
                         f"port mismatch: instance of {subnet} does not bind port '{port.name}'",
                     )
             return
-        for kind, arcs, word in (("in", subst.inputs, "input"), ("out", subst.outputs, "output")):
-            ports = target.ports_of_kind(kind)
+        for direction, arcs, word in (
+            (ast.PortKind.IN, subst.inputs, "input"),
+            (ast.PortKind.OUT, subst.outputs, "output"),
+        ):
+            ports = target.ports_of_kind(direction)
             if len(ports) != len(arcs):
                 names = ", ".join(p.name for p in ports) or "none"
                 self.diags.error(
                     span,
-                    f"port mismatch: subnet {subnet} has {len(ports)} {kind} port(s) ({names}) "
-                    f"but substitution transition {subst.name} has {len(arcs)} {word} place(s)",
+                    f"port mismatch: subnet {subnet} has {len(ports)} {direction.value} "
+                    f"port(s) ({names}) but substitution transition {subst.name} has "
+                    f"{len(arcs)} {word} place(s)",
                 )
-        for port in target.ports_of_kind("shared"):
+        for port in target.ports_of_kind(ast.PortKind.SHARED):
             if port.name not in bound:
                 self.diags.error(
                     span, f"port mismatch: {subst.name} does not bind shared port '{port.name}'"
@@ -345,7 +380,7 @@ class Resolver:
         for e in _leaves(top):
             if not isinstance(e, ast.Ref):
                 continue
-            if len(e.parts) > 1 or d.kinds.get(e.parts[0]) != "param":
+            if len(e.parts) > 1 or d.kinds.get(e.parts[0]) is not DeclKind.PARAM:
                 kind = d.kinds.get(e.parts[0])
                 if kind is None:
                     cands = list(d.params)
@@ -354,7 +389,7 @@ class Resolver:
                     )
                 else:
                     self.diags.error(
-                        e.span, f"'{e.text}' is {KIND_WORD[kind]}; a constant is needed here"
+                        e.span, f"'{e.text}' is {kind.value}; a constant is needed here"
                     )
 
     def _check_bexpr(self, d: Definition, e: ast.BExpr) -> None:
@@ -382,33 +417,25 @@ class Resolver:
 
     def transition_ref(self, d: Definition, ref: ast.Ref) -> bool:
         """Check that ``ref`` can name a transition in ``d``; report and return False if not."""
+        verdict = self._head_verdict(d, ref, "transition", (DeclKind.TRANSITION, DeclKind.INSTANCE))
+        if verdict is not None:
+            return verdict
         head = ref.parts[0]
-        kind = d.kinds.get(head)
-        if kind is None:
-            cands = [n for n, k in d.kinds.items() if k in ("transition", "instance")]
-            self.diags.error(ref.span, f"undefined transition '{head}'{_suggest(head, cands)}")
-            return False
-        if len(ref.parts) > 1:
-            if kind != "instance":
-                self.diags.error(
-                    ref.span, f"'{head}' is {KIND_WORD[kind]}, not an instance: '{ref.text}'"
-                )
-                return False
-            return True  # checked by the elaborator
-        if kind == "transition":
+        kind = d.kinds[head]
+        if kind is DeclKind.TRANSITION:
             return True
-        if kind == "instance":
+        if kind is DeclKind.INSTANCE:
             self.diags.error(
                 ref.span, f"'{head}' is an instance, not a transition (name one of its transitions)"
             )
         else:
-            self.diags.error(ref.span, f"'{head}' is {KIND_WORD[kind]}, not a transition")
+            self.diags.error(ref.span, f"'{head}' is {kind.value}, not a transition")
         return False
 
     def _check_lin(self, d: Definition, top: ast.Expr) -> None:
         for e in _leaves(top):
             if isinstance(e, ast.Ref):
-                if len(e.parts) == 1 and d.kinds.get(e.parts[0]) == "param":
+                if len(e.parts) == 1 and d.kinds.get(e.parts[0]) is DeclKind.PARAM:
                     continue
                 self.place_ref(d, e, "property")
             elif isinstance(e, ast.Str):
