@@ -160,34 +160,27 @@ def _chunk_source(
         post_readers = sorted(set().union(*(readers[p] for p, _ in t.post)))
         cap_readers = sorted(set().union(*(readers[p] for p, _ in capped)))
         made = {"k"}
+        produce = [f"m[{p}] += {w}" for p, w in t.post]
         if not single:
             made.add("c")
-            src.append(f"    def c{ti}():")
-            src.extend(f"        m[{p}] -= {w}" for p, w in t.pre)
-            src.extend(_rechecks(pre_readers, conds, rank))
+            take = [f"m[{p}] -= {w}" for p, w in t.pre]
+            src += _kernel(f"c{ti}", take, pre_readers, conds, rank)
         if may_zero:
             made.add("p")
-            src.append(f"    def p{ti}():")
-            src.extend(f"        m[{p}] += {w}" for p, w in t.post)
-            src.extend(_rechecks(post_readers, conds, rank))
+            src += _kernel(f"p{ti}", produce, post_readers, conds, rank)
         if may_delay:
             made.add("f")
-            src.append(f"    def f{ti}():")
-            src.extend(f"        pd[{p}] -= {w}" for p, w in capped)
-            src.extend(f"        m[{p}] += {w}" for p, w in t.post)
-            src.extend(_rechecks(post_readers, conds, rank))
+            release = [f"pd[{p}] -= {w}" for p, w in capped]
+            src += _kernel(f"f{ti}", release + produce, post_readers, conds, rank)
             if capped:
                 made.add("q")
-                src.append(f"    def q{ti}():")
-                src.extend(f"        pd[{p}] += {w}" for p, w in capped)
-                src.extend(_rechecks(cap_readers, conds, rank))
+                promise = [f"pd[{p}] += {w}" for p, w in capped]
+                src += _kernel(f"q{ti}", promise, cap_readers, conds, rank)
         if single:
             made.add("i")
-            src.append(f"    def i{ti}():")
             change = derived[ti].change
-            src.extend(f"        m[{p}] += {d}" for p, d in change)
             both = sorted(set().union(*(readers[p] for p, _ in change)))
-            src.extend(_rechecks(both, conds, rank))
+            src += _kernel(f"i{ti}", [f"m[{p}] += {d}" for p, d in change], both, conds, rank)
         present.append(made)
     src.append("    return (")
     for letter in "kcpfiq":
@@ -237,6 +230,14 @@ def _recheck(u: int, cond: str, rank: int, ind: str) -> list[str]:
         f"{ind}    en[{u}] = False",
         f"{ind}    del cands[bisect_left(cands, {rank})]",
     ]
+
+
+def _kernel(
+    name: str, edits: Sequence[str], us: Sequence[int], conds: Sequence[str], rank: Sequence[int]
+) -> list[str]:
+    """The source of the kernel ``name``: the statements ``edits`` (changes of ``m`` and
+    ``pd``), then the re-check of each transition of ``us`` (those reading what they change)."""
+    return [f"    def {name}():", *(f"        {e}" for e in edits), *_rechecks(us, conds, rank)]
 
 
 def _rechecks(us: Sequence[int], conds: Sequence[str], rank: Sequence[int]) -> list[str]:

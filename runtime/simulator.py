@@ -27,8 +27,9 @@ from __future__ import annotations
 import bisect
 import heapq
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import partial
 
 from pnl.firing import zero_time
 from pnl.ir import HostRole, Net, TimingKind, Transition
@@ -50,13 +51,7 @@ DEFAULT_MAX_FIRINGS_PER_INSTANT = 100_000
 MAX_TIME = 1 << 62  # finish times above this are an error (C uses int64_t)
 MAX_MEAN = 1e15  # larger exponential means are refused (samples stay far below MAX_TIME)
 
-_IMM, _FIXED, _EXP, _UNI, _SINGLE = 0, 1, 2, 3, 4  # _SINGLE: zero time, no action
-_KIND_CODE = {
-    TimingKind.IMMEDIATE: _IMM,
-    TimingKind.FIXED: _FIXED,
-    TimingKind.EXPONENTIAL: _EXP,
-    TimingKind.UNIFORM: _UNI,
-}
+_NEVER = MAX_TIME + 1  # the calendar's last time: nothing finishes or wakes then
 
 
 @dataclass(frozen=True, slots=True)
@@ -131,11 +126,11 @@ class Simulator:
         self._one_level = len(set(self._prio)) <= 1  # one priority: all candidates tie
         self._m = self._k.m
         self._readers = _readers(net)
-        self._kind = [_kind_code(t) for t in net.transitions]
-        self._delay = [t.timing.delay for t in net.transitions]
-        self._mean = [t.timing.mean for t in net.transitions]
-        self._low = [t.timing.low for t in net.transitions]
-        self._high = [t.timing.high for t in net.transitions]
+        # single: the start also finishes (no action and zero time): one kernel does both
+        self._single = [t.action is None and zero_time(t.timing) for t in net.transitions]
+        # a start lasts base[t] ticks, plus draw[t]() when t has a random timing
+        self._base = [_base_delay(t) for t in net.transitions]
+        self._draw = [_sampler(self.rng, t) for t in net.transitions]
         self._has_action = [t.action is not None for t in net.transitions]
         self._consumed_rec = [self._arc_record(t.pre) for t in net.transitions]
         self._produced_rec = [self._arc_record(t.post) for t in net.transitions]
@@ -146,13 +141,13 @@ class Simulator:
         self._start_sum = [0] * n_t  # sum of start times, for the time averages
         self._finish_sum = [0] * n_t  # sum of (planned) finish times, set at the start
         self._host_sum = [0] * n_p  # sum of time * delta of host edits
-        # in-flight firings: a calendar of finish time -> [(seq, t), ...] in start order,
-        # and a heap of the distinct finish times; (finish, seq) order is bucket order
+        # in-flight firings: a calendar of finish time -> [(seq, t), ...] in start order
+        # (a wake_at time is a bucket too, empty unless something finishes then), and a
+        # heap of its distinct times plus `_NEVER`, never popped; (finish, seq) order is
+        # bucket order
         self._cal: dict[int, list[tuple[int, int]]] = {}
-        self._times: list[int] = []
-        self._wakes: list[int] = []
+        self._times: list[int] = [_NEVER]
         self._fresh = True  # the instant at `now` still has to be processed
-        self._instant_starts = 0
         self._busy = False
         self._in_guard = False
         self._host_changed = False
@@ -266,7 +261,9 @@ class Simulator:
             raise HostError(f"wake_at({time}): the time must be later than now ({self.now})")
         if time > MAX_TIME:
             raise SimulationError(f"wake_at({time}): time overflow (limit 2**62)")
-        heapq.heappush(self._wakes, time)
+        if time not in self._cal:
+            self._cal[time] = []
+            heapq.heappush(self._times, time)
 
     def _host_edit(self, p: int, delta: int, event: str) -> None:
         if self._in_guard:
@@ -297,11 +294,11 @@ class Simulator:
         if max_firings is not None and max_firings < 0:
             raise SimulationError(f"max_firings must be >= 0, not {max_firings}")
         first = self.firings
-        self._instant_starts = 0
-        stop_at = None if max_firings is None else first + max_firings
+        limit = MAX_TIME if until is None else until
+        stop = -1 if max_firings is None else first + max_firings
         self._busy = True
         try:
-            reason = self._loop(until, stop_at, one_instant=False)
+            reason = "max_firings" if max_firings == 0 else self._loop(limit, stop, False)
         finally:
             self._busy = False
         if self._trace is not None:
@@ -315,31 +312,21 @@ class Simulator:
         ``False`` when the run is quiescent."""
         if self._busy:
             raise ReentrancyError("a host hook called run() or step() of its own simulator")
-        self._instant_starts = 0
         self._busy = True
         try:
-            return self._loop(None, None, one_instant=True) != "quiescent"
+            return self._loop(MAX_TIME, -1, one_instant=True) != "quiescent"
         finally:
             self._busy = False
 
-    def _next_time(self) -> int | None:
-        wakes = self._wakes
-        while wakes and wakes[0] <= self.now:
-            heapq.heappop(wakes)
-        t1 = self._times[0] if self._times else None
-        t2 = wakes[0] if wakes else None
-        if t1 is None:
-            return t2
-        if t2 is None or t1 <= t2:
-            return t1
-        return t2
+    def _loop(self, until: int, stop: int, one_instant: bool) -> str:
+        """The instants of ``docs/runtime.md`` section 2, everything hot in locals.
 
-    def _loop(self, until: int | None, stop_at: int | None, one_instant: bool) -> str:
-        """The instants of ``docs/runtime.md`` section 2, everything hot in locals."""
+        ``until``: the time limit (:data:`MAX_TIME` for none); ``stop``: the value of
+        :attr:`firings` after which to stop (``-1`` for none).  The rare branches (host
+        actions and rounds, trace records, errors) are calls; the firing and the
+        completions are inline, as a call per firing costs measurable speed.
+        """
         firings = self.firings
-        if stop_at is not None and firings >= stop_at:
-            return "max_firings"
-        stop = stop_at if stop_at is not None else -1
         k = self._k
         cands, by_rank, level_end = k.cands, self._by_rank, self._level_end
         plain_random = self.policy == "random" and not self._guarded
@@ -352,116 +339,78 @@ class Simulator:
             k.fire,
             k.promise,
         )
-        kind, has_action = self._kind, self._has_action
+        single, has_action, base, draw = self._single, self._has_action, self._base, self._draw
         fired, ssum, fsum = self._fired, self._start_sum, self._finish_sum
-        delay, mean, low, high = self._delay, self._mean, self._low, self._high
-        transitions = self.net.transitions
         cal, times = self._cal, self._times
         heappop, heappush = heapq.heappop, heapq.heappush
-        trace, host, fast, rng = self._trace, self.host, self._fast, self.rng
+        trace, host, fast = self._trace, self.host, self._fast
         cap = self.max_firings_per_instant
-        tnames = self._tnames
         now = self.now
-        starts = self._instant_starts
+        starts = 0  # starts and host rounds at `now` in this call, bounded by `cap`
         fresh = self._fresh  # hooks cannot change it while the loop runs (busy)
-        wakes = self._wakes
         try:
             while True:
                 if fresh:
-                    if until is not None and now > until:
+                    if now > until:
                         return "until"
-                    # 1. completions, in (finish, seq) order
-                    while times and times[0] <= now:
+                    # 1. completions, in (finish, seq) order (a wake's bucket is empty)
+                    while times[0] <= now:
                         for seq, t in cal.pop(heappop(times)):
                             finish[t]()
                             if trace is not None:
-                                trace.write(
-                                    {
-                                        "time": now,
-                                        "event": "end",
-                                        "seq": seq,
-                                        "transition": tnames[t],
-                                        "produced": self._produced_rec[t],
-                                    }
-                                )
+                                trace.write(self._end_record(now, seq, t))
                     while True:
                         # 2. the selection loop
-                        while True:
-                            if fast:
-                                t = by_rank[cands[0]] if cands else -1
-                            elif plain_random:
-                                if cands:
-                                    r = cands[0]
-                                    count = (
-                                        len(cands)
-                                        if one_level
-                                        else bisect_left(cands, level_end[r])
-                                    )
-                                    if count > 1:
-                                        r = cands[below(count)]
-                                    t = by_rank[r]
-                                else:
-                                    t = -1
-                            else:
-                                self.firings = firings
-                                t = self._select_general()
-                            if t < 0:
+                        if not cands:
+                            t = -1
+                        elif fast:
+                            t = by_rank[cands[0]]
+                        elif plain_random:
+                            r = cands[0]
+                            count = len(cands) if one_level else bisect_left(cands, level_end[r])
+                            if count > 1:
+                                r = cands[below(count)]
+                            t = by_rank[r]
+                        else:
+                            self.firings = firings
+                            t = self._select_general()
+                        if t < 0:
+                            # 3. the host, after the selection loop has quiesced
+                            if host is None:
                                 break
-                            starts += 1
-                            if starts > cap:
-                                raise ZenoError(
-                                    f"more than {cap} firings at time {now} (last chosen: "
-                                    f"{tnames[t]}): a loop of zero-time firings (zeno)",
-                                    transitions[t].origin,
-                                    "raise max_firings_per_instant if this is intended",
-                                )
-                            seq = firings
-                            firings += 1
-                            fired[t] += 1
-                            ssum[t] += now
-                            kd = kind[t]
-                            if kd == _SINGLE:
-                                fire[t]()
-                                d = 0
-                            else:
-                                consume[t]()
-                                if has_action[t]:
-                                    tr = transitions[t]
-                                    assert host is not None and tr.action is not None
-                                    self.firings = firings
-                                    host.action(tr.action, tr)
-                                if kd == _FIXED:
-                                    d = delay[t]
-                                elif kd == _EXP:
-                                    d = delay[t] + rng.exponential_ticks(mean[t])
-                                elif kd == _UNI:
-                                    d = rng.uniform_int(low[t], high[t])
-                                else:
-                                    d = 0
-                                if d == 0:
-                                    produce[t]()
+                            self.firings = firings
+                            starts = self._host_round(now, starts)
+                            if not starts:
+                                break  # (starts is dead until the next instant resets it)
+                            continue
+                        starts += 1
+                        if starts > cap:
+                            raise self._zeno(t, now)
+                        seq = firings
+                        firings += 1
+                        fired[t] += 1
+                        ssum[t] += now
+                        if single[t]:
+                            fire[t]()
+                            fsum[t] += now
+                            d = 0
+                        else:
+                            consume[t]()
+                            if has_action[t]:
+                                self.firings = firings
+                                self._action(t)
+                            d = base[t]
+                            sample = draw[t]
+                            if sample is not None:
+                                d += sample()
                             if d == 0:
+                                produce[t]()
                                 fsum[t] += now
-                                if trace is not None:
-                                    trace.write(
-                                        {
-                                            "time": now,
-                                            "event": "fire",
-                                            "seq": seq,
-                                            "transition": tnames[t],
-                                            "consumed": self._consumed_rec[t],
-                                            "produced": self._produced_rec[t],
-                                        }
-                                    )
                             else:
                                 fin = now + d
                                 fsum[t] += fin
                                 if fin > MAX_TIME:
-                                    raise SimulationError(
-                                        f"transition {tnames[t]}: finish time {fin} overflows "
-                                        "the clock (limit 2**62)",
-                                        transitions[t].origin,
-                                    )
+                                    raise self._overflow(t, fin)
                                 q = promise[t]
                                 if q is not None:
                                     q()
@@ -471,59 +420,97 @@ class Simulator:
                                     heappush(times, fin)
                                 else:
                                     bucket.append((seq, t))
-                                if trace is not None:
-                                    trace.write(
-                                        {
-                                            "time": now,
-                                            "event": "start",
-                                            "seq": seq,
-                                            "transition": tnames[t],
-                                            "finish": fin,
-                                            "consumed": self._consumed_rec[t],
-                                        }
-                                    )
-                            if firings == stop:
-                                return "max_firings"
-                        # 3. the host, after the selection loop has quiesced
-                        if host is None:
-                            break
-                        self.firings = firings
-                        self._host_changed = False
-                        host.on_instant(now)
-                        if not self._host_changed:
-                            break
-                        starts += 1
-                        if starts > cap:
-                            raise ZenoError(
-                                f"more than {cap} firings and host rounds at time {now}: "
-                                "the host keeps changing the marking"
-                            )
+                        if trace is not None:
+                            trace.write(self._start_record(now, seq, t, d))
+                        if firings == stop:
+                            return "max_firings"
                     fresh = False
                     if one_instant:
                         return "step"
-                # 4. advance the clock
-                if times and not wakes:
-                    nxt = times[0]
-                else:
-                    nxt_or_none = self._next_time()
-                    if nxt_or_none is None:
-                        return "quiescent"
-                    nxt = nxt_or_none
-                if until is not None and nxt > until:
-                    if until > now:
-                        now = until
-                        self.now = now
-                        starts = 0
+                # 4. advance the clock (to the earliest finish or wake)
+                nxt = times[0]
+                if nxt == _NEVER:
+                    return "quiescent"
+                if nxt > until:
+                    now = max(now, until)
                     return "until"
                 now = nxt
-                self.now = now
+                self.now = now  # hooks read it
                 starts = 0
                 fresh = True
         finally:
             self.firings = firings
-            self._instant_starts = starts
             self.now = now
             self._fresh = fresh
+
+    def _end_record(self, now: int, seq: int, t: int) -> dict[str, object]:
+        """The trace record of the completion of firing ``seq`` of transition ``t``."""
+        return {
+            "time": now,
+            "event": "end",
+            "seq": seq,
+            "transition": self._tnames[t],
+            "produced": self._produced_rec[t],
+        }
+
+    def _start_record(self, now: int, seq: int, t: int, d: int) -> dict[str, object]:
+        """The trace record of the start of firing ``seq`` of ``t`` lasting ``d`` ticks: a
+        ``fire`` record (consumed and produced at once) when ``d == 0``, else ``start``."""
+        if d == 0:
+            return {
+                "time": now,
+                "event": "fire",
+                "seq": seq,
+                "transition": self._tnames[t],
+                "consumed": self._consumed_rec[t],
+                "produced": self._produced_rec[t],
+            }
+        return {
+            "time": now,
+            "event": "start",
+            "seq": seq,
+            "transition": self._tnames[t],
+            "finish": now + d,
+            "consumed": self._consumed_rec[t],
+        }
+
+    def _action(self, t: int) -> None:
+        """Run the host action of ``t`` (its tokens are consumed, :attr:`firings` is set)."""
+        tr = self.net.transitions[t]
+        assert self.host is not None and tr.action is not None
+        self.host.action(tr.action, tr)
+
+    def _host_round(self, now: int, starts: int) -> int:
+        """Step 2.3: call the host's ``on_instant``; ``starts + 1`` when it changed the
+        marking (the selection loop runs again), else 0.  Raises :class:`ZenoError` past
+        ``max_firings_per_instant``."""
+        assert self.host is not None
+        self._host_changed = False
+        self.host.on_instant(now)
+        if not self._host_changed:
+            return 0
+        if starts + 1 > self.max_firings_per_instant:
+            raise ZenoError(
+                f"more than {self.max_firings_per_instant} firings and host rounds at time "
+                f"{now}: the host keeps changing the marking"
+            )
+        return starts + 1
+
+    def _zeno(self, t: int, now: int) -> ZenoError:
+        """The error for one start too many in the instant (``t`` was chosen last)."""
+        return ZenoError(
+            f"more than {self.max_firings_per_instant} firings at time {now} (last "
+            f"chosen: {self._tnames[t]}): a loop of zero-time firings (zeno)",
+            self.net.transitions[t].origin,
+            "raise max_firings_per_instant if this is intended",
+        )
+
+    def _overflow(self, t: int, fin: int) -> SimulationError:
+        """The error for a start of ``t`` whose finish time ``fin`` is past :data:`MAX_TIME`."""
+        return SimulationError(
+            f"transition {self._tnames[t]}: finish time {fin} overflows the clock (limit 2**62)",
+            self.net.transitions[t].origin,
+        )
 
     def _select_general(self) -> int:
         """Selection with guards and/or policy ``random`` (section 2, step 2.2)."""
@@ -620,12 +607,20 @@ def _readers(net: Net) -> list[tuple[int, ...]]:
     return [tuple(sorted(r)) for r in readers]
 
 
-def _kind_code(t: Transition) -> int:
-    """How :meth:`Simulator._loop` fires ``t``: ``_SINGLE`` (start and finish at once: no
-    action and zero time), else the code of its timing kind."""
-    if t.action is None and zero_time(t.timing):
-        return _SINGLE
-    return _KIND_CODE[t.timing.kind]
+def _base_delay(t: Transition) -> int:
+    """The fixed part of a start's duration (``delay`` for fixed and exponential timings)."""
+    fixed = t.timing.kind in (TimingKind.FIXED, TimingKind.EXPONENTIAL)
+    return t.timing.delay if fixed else 0
+
+
+def _sampler(rng: Prng, t: Transition) -> Callable[[], int] | None:
+    """The random part of a start's duration, drawn from ``rng`` (``None``: none)."""
+    tm = t.timing
+    if tm.kind is TimingKind.EXPONENTIAL:
+        return partial(rng.exponential_ticks, tm.mean)
+    if tm.kind is TimingKind.UNIFORM:
+        return partial(rng.uniform_int, tm.low, tm.high)
+    return None
 
 
 def _check_timings(net: Net) -> None:

@@ -257,6 +257,51 @@ def test_wake_at_gives_the_host_a_later_instant() -> None:
         sim.wake_at(9)
 
 
+def test_wake_times_beside_finish_times() -> None:
+    """A wake at a finish time, a repeated wake, and a firing that later finishes at a wake
+    time: each time is one instant, and in-flight queries show firings only."""
+    b = NetBuilder("clock")
+    b.place("A", initial=1)
+    b.place("B")
+    b.place("P", host=HostRole.INPUT)
+    b.place("C")
+    b.transition("T", pre={"A": 1}, post={"B": 1}, timing=Timing(TimingKind.FIXED, delay=4))
+    b.transition("U", pre={"P": 1}, post={"C": 1}, timing=Timing(TimingKind.FIXED, delay=3))
+
+    class Alarm(Host):
+        def __init__(self) -> None:
+            self.times: list[int] = []
+
+        def attach(self, sim: Simulator) -> None:
+            super().attach(sim)
+            for time in (4, 2, 2, 7):
+                sim.wake_at(time)
+
+        def on_instant(self, now: int) -> None:
+            assert self.sim is not None
+            if now not in self.times and now == 7:
+                self.sim.wake_at(10)  # before U is started to finish at 10
+                self.sim.inject("P")
+            self.times.append(now)
+
+    host = Alarm()
+    sim = Simulator(b.build(), host=host)
+    assert sim.run(until=3).reason == "until"
+    assert (sim.now, host.times) == (3, [0, 2])
+    assert sim.in_flight() == [(4, 0, "T")] and sim.pending == (0, 1, 0, 0)
+    assert sim.run(until=8).reason == "until"
+    assert host.times == [0, 2, 4, 7, 7] and sim.marking == (0, 1, 0, 0)
+    assert sim.in_flight() == [(10, 1, "U")]
+    result = sim.run()
+    assert (result.reason, sim.now, host.times[-1], sim.marking) == (
+        "quiescent",
+        10,
+        10,
+        (0, 1, 0, 1),
+    )
+    assert sim.stats().completions == (1, 1)
+
+
 def test_host_connections_in_source_order() -> None:
     found = [text for _, text in host_connections(reader_net())]
     assert found == [

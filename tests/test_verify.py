@@ -321,3 +321,19 @@ def test_cli_json_and_exit_codes(tmp_path, capsys) -> None:  # type: ignore[no-u
     big.write_text("net N { place A = 1, B; transition T: A -> A, B; }\n")
     assert main(["verify", str(big), "--max-states", "50"]) == 1  # unbounded: violated
     capsys.readouterr()
+
+
+@pytest.mark.parametrize("argv", [[], ["--query", "E F B >= 1"]])
+def test_cli_out_of_memory_is_a_usage_error(tmp_path, capsys, monkeypatch, argv) -> None:  # type: ignore[no-untyped-def]
+    """The report and the queries alike: a MemoryError becomes exit code 2 and a message."""
+    from pnl.commands import verify as command
+
+    def exhausted(*args: object) -> None:
+        raise MemoryError
+
+    monkeypatch.setattr(command, "verify", exhausted)
+    monkeypatch.setattr(command, "check_queries", exhausted)
+    ok = tmp_path / "ok.pnl"
+    ok.write_text("net N { place A = 1, B; transition T: A -> B; }\n")
+    assert main(["verify", str(ok), *argv]) == 2
+    assert "out of memory: lower --max-states" in capsys.readouterr().err

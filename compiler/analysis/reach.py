@@ -51,7 +51,13 @@ class Goal:
         cache: Cache | None = None,
     ) -> None:
         """Look at ``markings`` (state indices ``first``, ``first + 1``, ...); ``dead`` is
-        their deadlock mask if known, ``cache`` shares enabled masks between goals."""
+        their deadlock mask if known, ``cache`` shares enabled masks between goals.  A
+        decided goal looks no further."""
+        if not self.decided:
+            self._look(markings, first, dead, cache)
+
+    def _look(self, markings: Any, first: int, dead: BoolArray | None, cache: Cache | None) -> None:
+        """:meth:`feed` on a goal not yet decided."""
         raise NotImplementedError
 
 
@@ -64,15 +70,7 @@ class ReachGoal(Goal):
         self.ctx = ctx
         self.first: int | None = None
 
-    def feed(
-        self,
-        markings: Any,
-        first: int,
-        dead: BoolArray | None = None,
-        cache: Cache | None = None,
-    ) -> None:
-        if self.decided:
-            return
+    def _look(self, markings: Any, first: int, dead: BoolArray | None, cache: Cache | None) -> None:
         hit = np.flatnonzero(self.ctx.evaluate(self.target, markings, dead, cache))
         if hit.size:
             self.first = first + int(hit[0])
@@ -89,15 +87,7 @@ class MaxGoal(Goal):
         self.best: int | None = None
         self.at: int | None = None
 
-    def feed(
-        self,
-        markings: Any,
-        first: int,
-        dead: BoolArray | None = None,
-        cache: Cache | None = None,
-    ) -> None:
-        if self.decided:
-            return
+    def _look(self, markings: Any, first: int, dead: BoolArray | None, cache: Cache | None) -> None:
         total: npt.NDArray[np.int64] = np.zeros(markings.shape[0], dtype=np.int64)
         for p in self.places:
             total += markings[:, p].astype(np.int64)

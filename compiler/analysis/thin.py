@@ -225,13 +225,8 @@ class ThinStep:
             self.stuck += [lo + r for r in stuck]
         if not out:
             return n_en, 0, False
-        fresh: dict[int, int] = index.fresh
-        known: dict[int, int] = {}
-        if index.keys.size or index.pkeys.size:
-            miss = list({c[4] for c in out if c[4] not in fresh})
-            if miss:
-                known = index.search_sorted(miss)
-                fresh = index.fresh  # the search may have moved the sorted levels here
+        known = _known(out, index)
+        fresh: dict[int, int] = index.fresh  # (after the search: it may have moved levels here)
         refused: dict[int, Any] = {}
         budget_hit = False
         exact = self.exact
@@ -311,6 +306,20 @@ class ThinStep:
             for lst, vals in zip(edges, (self.src, self.dst, self.tr), strict=True):
                 lst.append(np.array(vals, dtype=np.int32))
             self.src, self.dst, self.tr = [], [], []
+
+
+def _known(out: Sequence[Candidate], index: Any) -> dict[int, int]:
+    """The state numbers, from the sorted levels of the visited ``index``, of the candidates'
+    keys that are not in its dict level (:attr:`_Index.fresh`); keys found nowhere are left
+    out."""
+    if not (index.keys.size or index.pkeys.size):
+        return {}
+    fresh = index.fresh
+    miss = list({c[4] for c in out if c[4] not in fresh})
+    if not miss:
+        return {}
+    known: dict[int, int] = index.search_sorted(miss)
+    return known
 
 
 def _collision(what: str) -> None:

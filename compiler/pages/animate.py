@@ -108,6 +108,11 @@ def _cluster_name(path: tuple[str, ...]) -> str:
     return "cluster_" + "__".join(path)
 
 
+def _data(values: dict[str, str | int]) -> str:
+    """The attributes ``data-KEY="VALUE"``, each value escaped."""
+    return "".join(f' data-{k}="{html.escape(str(v))}"' for k, v in values.items())
+
+
 def annotate_svg(svg: str, net: Net) -> str:
     """Graphviz's SVG of ``to_dot(net, tokens=False)`` with the page's data attributes.
 
@@ -131,32 +136,27 @@ def annotate_svg(svg: str, net: Net) -> str:
         attrs = ""
         if kind == "p" and index.isdigit():
             p = net.places[int(index)]
-            attrs = (
-                f' data-place="{html.escape(p.name)}" data-tokens="{initial[p.index]}"'
-                f' data-cluster="{html.escape(".".join(p.path))}"'
-            )
+            path = ".".join(p.path)
+            attrs = _data({"place": p.name, "tokens": initial[p.index], "cluster": path})
             cls = "node place"
         elif kind == "t" and index.isdigit():
             t = net.transitions[int(index)]
-            attrs = (
-                f' data-transition="{html.escape(t.name)}"'
-                f' data-enabled="{"true" if t.index in enabled else "false"}"'
-                f' data-cluster="{html.escape(".".join(t.path))}"'
-            )
+            on = "true" if t.index in enabled else "false"
+            path = ".".join(t.path)
+            attrs = _data({"transition": t.name, "enabled": on, "cluster": path})
             cls = "node transition timed" if not t.timing.is_immediate else "node transition"
         else:
             cls = "node host"
             digits = title.lstrip("hinout")
             if digits.isdigit() and int(digits) < len(net.places):
-                path = ".".join(net.places[int(digits)].path)
-                attrs = f' data-cluster="{html.escape(path)}"'
+                attrs = _data({"cluster": ".".join(net.places[int(digits)].path)})
         return f'<g id="{gid}" class="{cls}"{attrs}>\n<title>{match.group(2)}</title>'
 
     def edge(match: re.Match[str]) -> str:
         gid, title = match.group(1), html.unescape(match.group(2))
         a, _, b = title.partition("->")
         return (
-            f'<g id="{gid}" class="edge" data-from="{html.escape(a)}" data-to="{html.escape(b)}">'
+            f'<g id="{gid}" class="edge"{_data({"from": a, "to": b})}>'
             f"\n<title>{match.group(2)}</title>"
         )
 
@@ -164,7 +164,7 @@ def annotate_svg(svg: str, net: Net) -> str:
         gid, title = match.group(1), html.unescape(match.group(2))
         path = clusters.get(title, title.removeprefix("cluster_").replace("__", "."))
         return (
-            f'<g id="{gid}" class="cluster" data-cluster="{html.escape(path)}">'
+            f'<g id="{gid}" class="cluster"{_data({"cluster": path})}>'
             f"\n<title>{match.group(2)}</title>"
         )
 

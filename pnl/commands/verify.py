@@ -25,7 +25,8 @@ import json
 import math
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from typing import Any
 
 from pnl.commands.load import load_model
@@ -156,13 +157,8 @@ def run(args: argparse.Namespace) -> int:
             )
         return _run_queries(args, net, progress)
     opts = _options(args)
-    try:
+    with _checking(progress):
         report = verify(net, opts, progress)
-    except MemoryError:
-        raise _usage("out of memory: lower --max-states") from None
-    finally:
-        if progress is not None:
-            sys.stderr.write("\r" + " " * 70 + "\r")
     if args.format == "json":
         print(json.dumps(report.to_json(), indent=1))
     else:
@@ -184,6 +180,19 @@ def _replay(args: argparse.Namespace, net: Net) -> int:
         label = "initial" if i == 0 else steps[i - 1]
         print(f"{i:4d} {label:30s} {net.marking_text(m)}")
     return Exit.OK
+
+
+@contextmanager
+def _checking(progress: Progress | None) -> Iterator[None]:
+    """Around a check reporting to ``progress``: running out of memory is a usage error,
+    and the progress line is erased at the end."""
+    try:
+        yield
+    except MemoryError:
+        raise _usage("out of memory: lower --max-states") from None
+    finally:
+        if progress is not None:
+            sys.stderr.write("\r" + " " * 70 + "\r")
 
 
 def _progress(args: argparse.Namespace) -> Progress | None:
@@ -278,13 +287,8 @@ def _run_queries(args: argparse.Namespace, net: Net, progress: Any) -> int:
         reduction=not args.no_reduction,
     )
     t0 = time.monotonic()
-    try:
+    with _checking(progress):
         results = check_queries(net, queries, opts, progress)
-    except MemoryError:
-        raise _usage("out of memory: lower --max-states") from None
-    finally:
-        if progress is not None:
-            sys.stderr.write("\r" + " " * 70 + "\r")
     if args.format == "json":
         doc = {
             "model": net.name,
