@@ -27,9 +27,8 @@ from __future__ import annotations
 import bisect
 import heapq
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import partial
 
 from pnl.firing import zero_time
 from pnl.ir import HostRole, Net, TimingKind, Transition
@@ -52,6 +51,13 @@ MAX_TIME = 1 << 62  # finish times above this are an error (C uses int64_t)
 MAX_MEAN = 1e15  # larger exponential means are refused (samples stay far below MAX_TIME)
 
 _NEVER = MAX_TIME + 1  # the calendar's last time: nothing finishes or wakes then
+_FIXED, _EXP, _UNI = 0, 1, 2  # how a start's duration is found (immediate: _FIXED, 0 ticks)
+_KIND_CODE = {
+    TimingKind.IMMEDIATE: _FIXED,
+    TimingKind.FIXED: _FIXED,
+    TimingKind.EXPONENTIAL: _EXP,
+    TimingKind.UNIFORM: _UNI,
+}
 
 
 @dataclass(frozen=True, slots=True)
@@ -128,9 +134,12 @@ class Simulator:
         self._readers = _readers(net)
         # single: the start also finishes (no action and zero time): one kernel does both
         self._single = [t.action is None and zero_time(t.timing) for t in net.transitions]
-        # a start lasts base[t] ticks, plus draw[t]() when t has a random timing
+        # how long a start lasts: by kind[t], base[t] ticks (immediate: 0) or a draw
+        self._kind = [_KIND_CODE[t.timing.kind] for t in net.transitions]
         self._base = [_base_delay(t) for t in net.transitions]
-        self._draw = [_sampler(self.rng, t) for t in net.transitions]
+        self._mean = [t.timing.mean for t in net.transitions]
+        self._low = [t.timing.low for t in net.transitions]
+        self._high = [t.timing.high for t in net.transitions]
         self._has_action = [t.action is not None for t in net.transitions]
         self._consumed_rec = [self._arc_record(t.pre) for t in net.transitions]
         self._produced_rec = [self._arc_record(t.post) for t in net.transitions]
@@ -294,7 +303,7 @@ class Simulator:
         if max_firings is not None and max_firings < 0:
             raise SimulationError(f"max_firings must be >= 0, not {max_firings}")
         first = self.firings
-        limit = MAX_TIME if until is None else until
+        limit = MAX_TIME if until is None else min(until, MAX_TIME)  # no time is later
         stop = -1 if max_firings is None else first + max_firings
         self._busy = True
         try:
@@ -339,11 +348,12 @@ class Simulator:
             k.fire,
             k.promise,
         )
-        single, has_action, base, draw = self._single, self._has_action, self._base, self._draw
+        single, has_action, kind, base = self._single, self._has_action, self._kind, self._base
+        mean, low, high = self._mean, self._low, self._high
         fired, ssum, fsum = self._fired, self._start_sum, self._finish_sum
         cal, times = self._cal, self._times
         heappop, heappush = heapq.heappop, heapq.heappush
-        trace, host, fast = self._trace, self.host, self._fast
+        trace, host, fast, rng = self._trace, self.host, self._fast, self.rng
         cap = self.max_firings_per_instant
         now = self.now
         starts = 0  # starts and host rounds at `now` in this call, bounded by `cap`
@@ -399,10 +409,13 @@ class Simulator:
                             if has_action[t]:
                                 self.firings = firings
                                 self._action(t)
-                            d = base[t]
-                            sample = draw[t]
-                            if sample is not None:
-                                d += sample()
+                            kd = kind[t]
+                            if kd == _FIXED:
+                                d = base[t]
+                            elif kd == _EXP:
+                                d = base[t] + rng.exponential_ticks(mean[t])
+                            else:
+                                d = rng.uniform_int(low[t], high[t])
                             if d == 0:
                                 produce[t]()
                                 fsum[t] += now
@@ -429,11 +442,9 @@ class Simulator:
                         return "step"
                 # 4. advance the clock (to the earliest finish or wake)
                 nxt = times[0]
-                if nxt == _NEVER:
-                    return "quiescent"
                 if nxt > until:
-                    now = max(now, until)
-                    return "until"
+                    now, reason = self._stopped(now, nxt, until)
+                    return reason
                 now = nxt
                 self.now = now  # hooks read it
                 starts = 0
@@ -442,6 +453,14 @@ class Simulator:
             self.firings = firings
             self.now = now
             self._fresh = fresh
+
+    def _stopped(self, now: int, nxt: int, until: int) -> tuple[int, str]:
+        """Where and why the run stops when the next time ``nxt`` is past ``until``
+        (:data:`MAX_TIME` at most): the clock stays at ``now`` when nothing is pending
+        (``nxt`` is ``_NEVER``), else it goes to ``until``."""
+        if nxt == _NEVER:
+            return now, "quiescent"
+        return max(now, until), "until"
 
     def _end_record(self, now: int, seq: int, t: int) -> dict[str, object]:
         """The trace record of the completion of firing ``seq`` of transition ``t``."""
@@ -611,16 +630,6 @@ def _base_delay(t: Transition) -> int:
     """The fixed part of a start's duration (``delay`` for fixed and exponential timings)."""
     fixed = t.timing.kind in (TimingKind.FIXED, TimingKind.EXPONENTIAL)
     return t.timing.delay if fixed else 0
-
-
-def _sampler(rng: Prng, t: Transition) -> Callable[[], int] | None:
-    """The random part of a start's duration, drawn from ``rng`` (``None``: none)."""
-    tm = t.timing
-    if tm.kind is TimingKind.EXPONENTIAL:
-        return partial(rng.exponential_ticks, tm.mean)
-    if tm.kind is TimingKind.UNIFORM:
-        return partial(rng.uniform_int, tm.low, tm.high)
-    return None
 
 
 def _check_timings(net: Net) -> None:
