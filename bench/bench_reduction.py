@@ -15,8 +15,10 @@
   ``verify(..., Options(safety_only=True))`` (``pnlc verify --safety-only``: each verdict
   on its reduced space) against ``Options(liveness=False, reduction=False)`` (``pnlc verify
   --no-liveness --no-reduction``: the full exploration, Robot 4 with ``--max-states
-  12000000``); ``--cells`` adds ``models/dual_arm/two_cells.pnl`` (reduced only: its full
-  space is out of reach).
+  12000000``); then ``models/dual_arm/two_cells.pnl`` the same way, both with the
+  default budget of 3,000,000 markings (``--no-cells`` skips it): its full space is out of
+  reach, and with the reductions deadlock freedom is proved by the state equation and
+  inductive invariants (``pnl.compiler.analysis.invariant_proof``).
 
 Each line: stored markings, seconds, peak resident memory, the answer; then the ratios.
 Every measurement runs in a fresh subprocess.
@@ -90,7 +92,7 @@ def child(kind: str, arg: str, reduced: bool, budget: int) -> dict[str, object]:
     dt = time.perf_counter() - t0
     v = rep.deadlock_free
     stored = rep.reduced.n_states if rep.reduced is not None else rep.space.n_states
-    extra = {k: v.extra[k] for k in ("dead_markings", "final_dead_markings")}
+    extra = {k: v.extra.get(k) for k in ("dead_markings", "final_dead_markings")}
     return {"stored": stored, "seconds": dt, "answer": f"{v.status} {extra}"}
 
 
@@ -130,7 +132,7 @@ def main() -> None:
     ap.add_argument("--phil", type=int, nargs="*", default=[20, 50])
     ap.add_argument("--budget", type=int, default=1_000_000, help="unreduced state budget")
     ap.add_argument("--no-robot", action="store_true")
-    ap.add_argument("--cells", action="store_true", help="also two_cells.pnl, reduced only")
+    ap.add_argument("--no-cells", action="store_true", help="skip two_cells.pnl")
     ap.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
@@ -165,10 +167,11 @@ def main() -> None:
             print(line("--safety-only", red))
             print(line("full", full))
             print(ratios(red, full))
-    if args.cells:
+    if not args.no_cells:
         path = "models/dual_arm/two_cells.pnl"
-        print(f"{path}: deadlock freedom and the declared properties (reduced only)")
-        print(line("--safety-only", run("safety", path, True, 30_000_000)))
+        print(f"{path}: deadlock freedom and the declared properties")
+        print(line("--safety-only", run("safety", path, True, 3_000_000)))
+        print(line("full", run("safety", path, False, 3_000_000)))
 
 
 if __name__ == "__main__":

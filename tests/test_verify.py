@@ -137,7 +137,12 @@ def test_budget_gives_partial_unknown() -> None:
     assert "budget" in (r.space.reason or "")
     # structurally bounded by the P-invariant A + B
     assert r.bounded.status == "holds" and r.upper_bounds["A"] == 50
-    assert r.deadlock_free.status == "unknown"
+    # deadlock freedom: the state equation has no dead marking (A + B = 50 keeps T or U
+    # enabled); without the reductions the budget leaves it open
+    assert r.deadlock_free.status == "holds"
+    assert "without exploring" in (r.deadlock_free.reason or "")
+    plain = verify(_chain(50), Options(max_states=10, reduction=False))
+    assert plain.deadlock_free.status == "unknown"
 
 
 @pytest.mark.parametrize("limit", [3, 4, 100, 7000])

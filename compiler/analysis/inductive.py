@@ -78,6 +78,18 @@ class Invariant:
         w = self.weights[q]
         return None if w <= 0 else self.bound // w
 
+    def text(self, names: Sequence[str]) -> str:
+        """As a linear inequality over the place names, in lowest terms.
+
+        >>> Invariant((720, 0, 1440), 720).text(["a", "b", "c"])
+        'a + 2 c <= 1'
+        """
+        g = math.gcd(self.bound, *self.weights)
+        terms = [
+            names[q] if w == g else f"{w // g} {names[q]}" for q, w in enumerate(self.weights) if w
+        ]
+        return " + ".join(terms) + f" <= {self.bound // g if g else 0}"
+
 
 @dataclass
 class _Rows:
@@ -113,6 +125,7 @@ class _Guarded:
     nu: dict[int, int]  # place -> variable
     alpha: tuple[tuple[int, int, int], ...]  # (variable, place, need)
     beta: tuple[tuple[int, int, int], ...]  # (variable, place, top)
+    gamma: tuple[int, ...]  # per known invariant
 
 
 def _upper_conditions(net: CompiledNet, t: int) -> list[tuple[int, int]]:
@@ -123,10 +136,22 @@ def _upper_conditions(net: CompiledNet, t: int) -> list[tuple[int, int]]:
 
 
 class _Program:
-    """The mixed-integer program of one target place (see the module's docstring)."""
+    """The mixed-integer program (see the module's docstring) of the invariant with the
+    least bound that weighs ``target`` by 1, or (``point``) of one that ``point`` violates
+    the most; ``invariants``: invariants already proved, which bound the polyhedra of the
+    second case like the known bounds."""
 
-    def __init__(self, net: CompiledNet, target: int, known: Sequence[float]) -> None:
+    def __init__(
+        self,
+        net: CompiledNet,
+        known: Sequence[float],
+        invariants: Sequence[Invariant] = (),
+        target: int | None = None,
+        point: Sequence[int] | None = None,
+    ) -> None:
         self.net = net
+        self.invariants = invariants
+        self.point = None if point is None else np.asarray(point, dtype=np.int64)
         n_p = net.n_places
         self.n_p = n_p
         self.delta = np.asarray(net.delta, dtype=np.int64)
@@ -134,7 +159,8 @@ class _Program:
         self.known = known
         self.lo: list[float] = [0.0] * n_p
         self.hi: list[float] = [_Y] * n_p
-        self.lo[target] = self.hi[target] = 1.0
+        if target is not None:
+            self.lo[target] = self.hi[target] = 1.0
         self.integral: list[int] = [0] * n_p
         self.b = self._var(0.0, _B)  # the invariant's bound b >= y·m0
         self.guarded: list[_Guarded] = []
@@ -161,7 +187,8 @@ class _Program:
             for q, w in zip(net.need_idx[t], net.need_val[t], strict=True)
         )
         beta = tuple((self._var(0.0, _L), q, top) for q, top in ups)
-        return _Guarded(t, g, mu, nu, alpha, beta)
+        gamma = tuple(self._var(0.0, _L) for _ in self.invariants)
+        return _Guarded(t, g, mu, nu, alpha, beta, gamma)
 
     def rows(self) -> _Rows:
         n_p, d, m0 = self.n_p, self.delta, self.m0
@@ -187,6 +214,9 @@ class _Program:
                 for var, p, _ in gd.beta:
                     if p == q:
                         coefs[var] = coefs.get(var, 0.0) + 1.0
+                for var, inv in zip(gd.gamma, self.invariants, strict=True):
+                    if inv.weights[q]:
+                        coefs[var] = inv.weights[q] / _DEN
                 rows.add(coefs, 0.0, INF)
             for s in range(self.net.n_transitions):  # Cᵀμ <= 0
                 nz = np.flatnonzero(d[s]).tolist()
@@ -199,6 +229,8 @@ class _Program:
                 obj[var] = -float(w)
             for var, _, top in gd.beta:
                 obj[var] = float(top)
+            for var, inv in zip(gd.gamma, self.invariants, strict=True):
+                obj[var] = inv.bound / _DEN
             for q in range(n_p):
                 c = float(d[t, q])
                 if c:
@@ -208,6 +240,9 @@ class _Program:
             rows.add(obj, -INF, 0.0)
         init = {q: float(m0[q]) for q in range(n_p) if m0[q]}
         rows.add({**init, self.b: -1.0}, -INF, 0.0)  # y·m0 <= b
+        if self.point is not None:  # y·point >= b + 1/2
+            at = {q: float(self.point[q]) for q in range(n_p) if self.point[q]}
+            rows.add({**at, self.b: -1.0}, 0.5, INF)
         return rows
 
     def solve(self, time_limit: float) -> Invariant | None:
@@ -217,6 +252,8 @@ class _Program:
         a = coo_matrix((rows.v, (rows.r, rows.c)), shape=(len(rows.lo), n)).tocsr()
         cost = np.zeros(n)
         cost[self.b] = 1.0
+        if self.point is not None:  # violated the most: the least b - y·point
+            cost[: self.n_p] = -self.point
         res = milp(
             cost,
             constraints=LinearConstraint(a, np.array(rows.lo), np.array(rows.hi)),
@@ -240,6 +277,8 @@ class _Program:
         y = y_int / _DEN
         b = int(math.floor((x[self.b] + _TOL) * _DEN))  # the bound, times _DEN
         if int(m0 @ y_int) > b:
+            return None
+        if self.point is not None and int(self.point @ y_int) <= b:
             return None
         by_t = {g.t: g for g in self.guarded}
         for t in range(self.net.n_transitions):
@@ -280,6 +319,11 @@ class _Program:
                 return False
             cover[q] += x[var]
             value += x[var] * top
+        for var, inv in zip(gd.gamma, self.invariants, strict=True):
+            if x[var] < -_TOL:
+                return False
+            cover += x[var] * np.asarray(inv.weights, dtype=np.float64) / _DEN
+            value += x[var] * inv.bound / _DEN
         # y·m' is a multiple of 1/_DEN for an integer marking m', so within _TOL of b it
         # is at most b
         return bool((cover >= -_TOL).all()) and value <= b + _TOL
@@ -310,7 +354,7 @@ def inductive_bounds(
             left = end - time.monotonic()
             if left <= 0:
                 return out
-            got = _Program(net, p, ub).solve(left)
+            got = _Program(net, ub, target=p).solve(left)
             if got is None:
                 continue
             for q in list(todo):  # it bounds every place it weighs
@@ -323,4 +367,20 @@ def inductive_bounds(
     return out
 
 
-__all__ = ["Invariant", "inductive_bounds"]
+def separating_invariant(
+    net: CompiledNet,
+    point: Sequence[int],
+    known: Sequence[float] | None = None,
+    invariants: Sequence[Invariant] = (),
+    time_limit: float = 5.0,
+) -> Invariant | None:
+    """An inductive invariant (as :func:`inductive_bounds` finds them) that the marking
+    ``point`` violates, so ``point`` is not reachable; ``invariants``: ones already proved,
+    which the proof may use.  ``None``: none found within ``time_limit`` seconds."""
+    ub = [INF] * net.n_places if known is None else [float(b) for b in known]
+    if not any(_upper_conditions(net, t) for t in range(net.n_transitions)):
+        return None
+    return _Program(net, ub, invariants, point=point).solve(time_limit)
+
+
+__all__ = ["Invariant", "inductive_bounds", "separating_invariant"]

@@ -70,6 +70,7 @@ class LpResult:
     value: int | None = None
     reason: str | None = None
     dropped: int = 0  # constraints left out (unbounded big-M): the relaxation is coarser
+    marking: tuple[int, ...] | None = None  # may_reach: the marking of a solution found
 
 
 # A linear constraint  sum(coef * m[p]) <= rhs, on place variables.
@@ -260,8 +261,9 @@ def place_bounds(net: Net) -> list[float]:
 
 def _solve(
     model: _Model, net: Net, objective: dict[int, float], time_limit: float
-) -> tuple[str, float | None]:
-    """Solve the system with the state equation; returns (status, objective value)."""
+) -> tuple[str, float | None, tuple[int, ...] | None]:
+    """Solve the system with the state equation; returns (status, objective value, the
+    marking of the solution)."""
     n_p, n_t, n_z = model.n_p, model.n_t, model.n_z
     n = n_p + n_t + n_z
     r, c, v = [], [], []
@@ -311,12 +313,13 @@ def _solve(
         best = getattr(res, "mip_dual_bound", None)
         if best is None or not np.isfinite(best):
             best = res.fun
-        return FEASIBLE, None if best is None else -float(best)
+        marking = None if res.x is None else tuple(int(round(v)) for v in res.x[:n_p])
+        return FEASIBLE, None if best is None else -float(best), marking
     if res.status == 2:
-        return INFEASIBLE, None
+        return INFEASIBLE, None, None
     if res.status == 3:
-        return "unbounded", None
-    return UNKNOWN, None
+        return "unbounded", None, None
+    return UNKNOWN, None, None
 
 
 def may_reach(
@@ -326,12 +329,16 @@ def may_reach(
     uncapped: frozenset[int] = frozenset(),
     bounds: Sequence[float] | None = None,
     time_limit: float = 5.0,
+    invariants: Sequence[tuple[Sequence[int], int]] = (),
 ) -> LpResult:
     """Can a marking satisfying the state formula ``formula`` solve the state equation?
 
     ``infeasible`` proves that no reachable marking satisfies it.  ``uncapped``: transitions
     that skip the capacity check (the abstraction's ``T:finish``); ``bounds``: upper bounds
-    of the places (default :func:`place_bounds`).
+    of the places (default :func:`place_bounds`); ``invariants``: ``(weights, bound)``,
+    linear invariants ``Σ weights[p]·m[p] <= bound`` that every reachable marking respects
+    (as :mod:`pnl.compiler.analysis.inductive` proves them), added to the system.  A
+    ``feasible`` answer gives the marking of the solution found.
     """
     if not is_state_formula(formula):
         return LpResult(UNKNOWN, reason="the state equation takes state formulas only")
@@ -341,11 +348,13 @@ def may_reach(
         _encode(model, net, formula, None, False, capped)
     except _Untaken as err:
         return LpResult(UNKNOWN, reason=str(err))
-    status, _ = _solve(model, net, {}, time_limit)
+    for weights, bound in invariants:
+        model.add({p: float(w) for p, w in enumerate(weights) if w}, -INF, float(bound))
+    status, _, marking = _solve(model, net, {}, time_limit)
     if status == "unbounded":
         status = FEASIBLE
     reason = None if status != UNKNOWN else f"the solver reached its time limit ({time_limit} s)"
-    return LpResult(status, None, reason, model.dropped)
+    return LpResult(status, None, reason, model.dropped, marking)
 
 
 def max_tokens(
@@ -370,7 +379,7 @@ def max_tokens(
     objective: dict[int, float] = {}
     for p in places:
         objective[p] = objective.get(p, 0.0) + 1.0
-    status, value = _solve(model, net, objective, time_limit)
+    status, value, _ = _solve(model, net, objective, time_limit)
     if status == FEASIBLE and value is not None:
         return LpResult(FEASIBLE, int(np.floor(value + 1e-6)))
     if status == "unbounded":

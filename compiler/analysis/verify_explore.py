@@ -4,7 +4,9 @@ Per the :class:`~pnl.compiler.analysis.verify_plan.Plan`, either the full state 
 (and, with the reductions, when it stops at a budget before deciding, the stubborn-set
 space answers deadlock freedom within what is left of the budgets), or only the
 stubborn-set space (:mod:`pnl.compiler.analysis.stubborn`), which holds every dead and stuck
-marking when complete."""
+marking when complete.  With the reductions, when neither decides, the state equation
+refined by inductive invariants may prove deadlock freedom without exploring
+(:mod:`pnl.compiler.analysis.invariant_proof`)."""
 
 from __future__ import annotations
 
@@ -12,21 +14,27 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pnl.compiler.analysis.invariant_proof import prove_unreachable, stuck_formula
 from pnl.compiler.analysis.memory import peak_rss_bytes
-from pnl.compiler.analysis.query import step_info, step_names
+from pnl.compiler.analysis.query import lp_place_bounds, step_info, step_names
 from pnl.compiler.analysis.statespace import Budget, StateSpace, explore
 from pnl.compiler.analysis.stubborn import explore_reduced
 from pnl.compiler.analysis.verify_context import Context
 from pnl.compiler.analysis.verify_plan import Plan
+from pnl.compiler.analysis.verify_proved_bounds import ProvedBounds
 from pnl.compiler.analysis.verify_verdict import (
     HOLDS,
     UNKNOWN,
     DeadlockDetail,
+    InvariantProofDetail,
     Verdict,
     counterexample,
 )
 
 STUBBORN = "stubborn-deadlock"  # the reduction's name in the report's ``applied``
+INVARIANTS = "invariant-deadlock"  # deadlock freedom proved by the invariant proof
+FIRST_LOOK = 250_000  # markings of the stubborn-set space before the invariant proof
+PROOF_SECONDS = 600.0  # the invariant proof's budget without a timeout
 
 
 @dataclass(frozen=True)
@@ -45,9 +53,7 @@ class Exploration:
 def explore_space(ctx: Context) -> Exploration:
     p = ctx.get(Plan)
     if not p.full:
-        reduced = reduced_space(ctx, p.max_states, ctx.left())
-        deadlock, _ = deadlock_verdict(ctx, reduced)
-        return Exploration(reduced, reduced, deadlock, (STUBBORN,))
+        return _reduced_only(ctx, p)
     ss = explore(ctx.compiled, p.budget, ctx.progress)
     deadlock, decided = deadlock_verdict(ctx, ss)
     remaining = ctx.left()
@@ -65,7 +71,58 @@ def explore_space(ctx: Context) -> Exploration:
     verdict, decided = deadlock_verdict(ctx, reduced)
     if decided:
         return Exploration(ss, reduced, verdict, (STUBBORN,))
+    proved = invariant_deadlock(ctx)
+    if proved is not None:
+        return Exploration(ss, reduced, proved, (INVARIANTS,))
     return Exploration(ss, reduced, deadlock, ())
+
+
+def _reduced_only(ctx: Context, p: Plan) -> Exploration:
+    """Deadlock freedom without the full space: the stubborn-set space up to
+    :data:`FIRST_LOOK` markings, then the invariant proof, then the stubborn-set space
+    within the whole budget."""
+    first = min(p.max_states, FIRST_LOOK)
+    reduced = reduced_space(ctx, first, ctx.left())
+    deadlock, decided = deadlock_verdict(ctx, reduced)
+    if decided:
+        return Exploration(reduced, reduced, deadlock, (STUBBORN,))
+    proved = invariant_deadlock(ctx)
+    if proved is not None:
+        return Exploration(reduced, reduced, proved, (STUBBORN, INVARIANTS))
+    if first < p.max_states:
+        reduced = reduced_space(ctx, p.max_states, ctx.left())
+        deadlock, _ = deadlock_verdict(ctx, reduced)
+    return Exploration(reduced, reduced, deadlock, (STUBBORN,))
+
+
+def invariant_deadlock(ctx: Context) -> Verdict | None:
+    """Deadlock freedom proved by the state equation and inductive invariants
+    (:mod:`pnl.compiler.analysis.invariant_proof`): no dead or stuck marking that is not
+    final is reachable.  ``None`` when the proof does not succeed within what is left of
+    the timeout (:data:`PROOF_SECONDS` without one), or without the reductions."""
+    if not ctx.options.reduction:
+        return None
+    left = ctx.left()
+    seconds = PROOF_SECONDS if left is None else left
+    if seconds < 0.5:
+        return None
+    a = ctx.abstraction
+    bounds = lp_place_bounds(a, ctx.invariants)
+    for q, b in ctx.get(ProvedBounds).known.items():
+        bounds[q] = min(bounds[q], float(b))
+    formula = stuck_formula(ctx.compiled, [f.predicate for f in a.model.finals])
+    proof = prove_unreachable(
+        a.net, ctx.compiled, formula, uncapped=a.uncapped, bounds=bounds, time_limit=seconds
+    )
+    if not proof.proved:
+        return None
+    names = a.net.place_names
+    texts = tuple(i.text(names) for i in proof.invariants)
+    why = (
+        "proved without exploring: no dead or stuck marking that is not final solves the "
+        f"state equation with {len(texts)} inductive invariant{'s' * (len(texts) != 1)}"
+    )
+    return Verdict(HOLDS, None, why, InvariantProofDetail(texts, proof.rounds))
 
 
 def reduced_space(ctx: Context, max_states: int, timeout: float | None) -> StateSpace:

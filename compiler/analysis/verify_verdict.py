@@ -70,6 +70,16 @@ class DeadlockDetail(Detail):
 
 
 @dataclass(frozen=True)
+class InvariantProofDetail(Detail):
+    """A verdict proved without exploring: the state equation has no solution once these
+    inductive invariants (as text, over the abstraction's place names) join it, after
+    ``rounds`` refinements (:mod:`pnl.compiler.analysis.invariant_proof`)."""
+
+    invariants: tuple[str, ...]
+    rounds: int
+
+
+@dataclass(frozen=True)
 class PumpSteps(Fields):
     """A pump as step names: after ``prefix`` the ``cycle`` can repeat forever, and each
     time it adds to ``places``."""
