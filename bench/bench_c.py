@@ -86,21 +86,12 @@ int main(int argc, char **argv)
 
 def ring(n_places: int, tokens: int):  # type: ignore[no-untyped-def]
     """A ring of ``n_places`` places and timed transitions, ``tokens`` tokens spread out."""
-    from pnl.build import NetBuilder
-    from pnl.ir import Timing, TimingKind
+    from builders import ring as open_ring
 
-    b = NetBuilder("Ring")
     step = max(1, n_places // tokens)
-    for i in range(n_places):
-        b.place(f"P{i}", initial=1 if i % step == 0 and i // step < tokens else 0)
-    for i in range(n_places):
-        b.transition(
-            f"T{i}",
-            pre={f"P{i}": 1},
-            post={f"P{(i + 1) % n_places}": 1},
-            timing=Timing(TimingKind.FIXED, delay=1 + i % 3),
-        )
-    return b.build()
+    return open_ring(
+        "Ring", n_places, lambda i: 1 if i % step == 0 and i // step < tokens else 0
+    ).build()
 
 
 def compile_c(files: dict[str, str], main_c: str, out: Path, extra: list[str]) -> Path:

@@ -26,6 +26,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 from builders import philosophers_left_right as philosophers  # noqa: E402
+from builders import pm4py_net  # noqa: E402
 from corpus_files import corpus_dir  # noqa: E402
 
 CORPUS = corpus_dir()  # tests/corpus/, or $PNL_CORPUS
@@ -79,23 +80,11 @@ def child(tool: str, spec: str) -> None:
         from contextlib import redirect_stdout
 
         with redirect_stdout(io.StringIO()):
-            from pm4py.objects.petri_net.obj import Marking, PetriNet
-            from pm4py.objects.petri_net.utils import petri_utils
             from pm4py.objects.petri_net.utils.reachability_graph import (
                 construct_reachability_graph,
             )
-        pn = PetriNet(net.name)
-        places = [PetriNet.Place(p.name) for p in net.places]
-        for p in places:
-            pn.places.add(p)
-        for t in net.transitions:
-            tr = PetriNet.Transition(t.name, t.name)
-            pn.transitions.add(tr)
-            for p, w in t.pre:
-                petri_utils.add_arc_from_to(places[p], tr, pn, weight=w)
-            for p, w in t.post:
-                petri_utils.add_arc_from_to(tr, places[p], pn, weight=w)
-        m0 = Marking({places[p.index]: p.initial for p in net.places if p.initial})
+
+            pn, m0 = pm4py_net(net)
         base = _rss_mb()
         t0 = time.perf_counter()
         ts = construct_reachability_graph(pn, m0)

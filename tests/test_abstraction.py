@@ -11,10 +11,10 @@ transition's output capacity was not checked is the case that motivated this tes
 
 from __future__ import annotations
 
-import random
 from typing import Any
 
 import pytest
+from builders import random_timed_net
 
 from pnl.build import NetBuilder
 from pnl.compiler.analysis.abstraction import abstract
@@ -27,40 +27,6 @@ from pnl.span import NO_SPAN
 SEEDS = range(160)
 RUNS = 6
 FIRINGS = 120
-
-
-def random_timed_net(seed: int) -> Net:
-    rnd = random.Random(seed)
-    b = NetBuilder(f"r{seed}")
-    n_p = rnd.randint(2, 4)
-    names = [f"P{i}" for i in range(n_p)]
-    for name in names:
-        cap = rnd.choice([None, None, 1, 2, 3])
-        b.place(name, rnd.randint(0, cap if cap is not None else 2), cap)
-    for k in range(rnd.randint(2, 4)):
-
-        def arcs(n: int, wmax: int) -> dict[str, int]:
-            return {p: rnd.randint(1, wmax) for p in rnd.sample(names, n)}
-
-        pre = arcs(rnd.randint(0, 2), 2)
-        post = arcs(rnd.randint(1, 2), 2)
-        free = [p for p in names if p not in pre]
-        inhibit = {
-            p: rnd.randint(1, 3) for p in rnd.sample(free, min(len(free), rnd.randint(0, 1)))
-        }
-        free = [p for p in free if p not in inhibit]
-        read = {p: rnd.randint(1, 2) for p in rnd.sample(free, min(len(free), rnd.randint(0, 1)))}
-        timing = rnd.choice(
-            [
-                Timing(TimingKind.IMMEDIATE),
-                Timing(TimingKind.FIXED, delay=rnd.randint(1, 3)),
-                Timing(TimingKind.EXPONENTIAL, delay=rnd.randint(0, 2), mean=1.5),
-            ]
-        )
-        if timing.kind is TimingKind.IMMEDIATE and not pre:
-            timing = Timing(TimingKind.FIXED, delay=1)  # no source firing without end
-        b.transition(f"T{k}", pre, post, inhibit, read, timing, priority=rnd.randint(0, 1))
-    return b.build()
 
 
 class _Recorder:

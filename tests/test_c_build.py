@@ -12,6 +12,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
+from builders import ring
 from test_c_harness import ROOT, STRICT, build, c_program, need, run_c
 
 import pnl
@@ -33,19 +34,13 @@ SUPPRESSIONS = ROOT / "runtime" / "c" / "cppcheck-suppressions.txt"
 
 def _wide(n: int) -> Net:
     """n guarded and unguarded transitions of two priorities around a ring of n places."""
-    b = NetBuilder("wide")
-    for i in range(n):
-        b.place(f"P{i}", 1 if i % 7 == 0 else 0)
-    for i in range(n):
-        b.transition(
-            f"T{i}",
-            pre={f"P{i}": 1},
-            post={f"P{(i + 1) % n}": 1},
-            timing=Timing(TimingKind.FIXED, delay=1 + i % 3),
-            priority=i % 2,
-            guard=HostCall("ok", (i % 5,)) if i % 4 == 0 else None,
-        )
-    return b.build()
+    return ring(
+        "wide",
+        n,
+        lambda i: 1 if i % 7 == 0 else 0,
+        priority=lambda i: i % 2,
+        guard=lambda i: HostCall("ok", (i % 5,)) if i % 4 == 0 else None,
+    ).build()
 
 
 def _net(rel: str) -> Net:

@@ -13,6 +13,7 @@ import difflib
 from pathlib import Path
 
 import pytest
+from builders import Shape, exponential, fixed, nets, ring, uniform
 from conftest import CORPUS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -24,7 +25,7 @@ from pnl.compiler.c.c_conds import conditions
 from pnl.compiler.c.cgen import generate_c
 from pnl.compiler.c.cview import build_view
 from pnl.frontend import is_library
-from pnl.ir import HostCall, HostRole, Net, Timing, TimingKind
+from pnl.ir import IMMEDIATE, HostCall, HostRole, Net, Timing, TimingKind
 
 MODELS = [p for p in sorted((ROOT / "models").rglob("*.pnl")) if not is_library(p)]
 
@@ -313,17 +314,8 @@ def test_ranks_that_differ_from_indices_match(code: str, n: int) -> None:
     hold them; ties of one priority (policy random) draw among several ranks.  With 24
     transitions the bitmap is one word; with 60, two that select scans; with 140, five
     words and their summary; with 4200, 132 words under two levels of summary."""
-    b = NetBuilder("ranked")
+    b = ring("ranked", n, lambda i: 2 if i % 3 == 0 else 0, priority=lambda i: (n - i) % 4)
     for i in range(n):
-        b.place(f"P{i}", 2 if i % 3 == 0 else 0)
-    for i in range(n):
-        b.transition(
-            f"T{i}",
-            pre={f"P{i}": 1},
-            post={f"P{(i + 1) % n}": 1},
-            timing=Timing(TimingKind.FIXED, delay=1 + i % 3),
-            priority=(n - i) % 4,
-        )
         b.transition(f"J{i}", pre={f"P{i}": 1}, post={f"P{(i + 5) % n}": 1}, priority=i % 2)
     net = b.build()
     view = build_view(net, firing_code=code)
@@ -350,54 +342,48 @@ def test_zeno_reported_alike() -> None:
 # ---------------------------------------------------------------- random nets
 
 
+SHAPE = Shape(
+    name=("rnd",),
+    place_names=("s{third}.P{i}",),
+    transition_names="s{parity}.T{i}",
+    places=(1, 6),
+    transitions=(1, 7),
+    initial=(0, 1, 2, 3),
+    capacities=(None, None, None, None, 1, 2, 3, 4),
+    initial_up_to_capacity=True,
+    hosts=(HostRole.NONE,) * 4 + (HostRole.INPUT, HostRole.OUTPUT),
+    uncapped_inputs=True,
+    pre=(0, 3),
+    pre_weights=(1, 2, 3),
+    inhibit=(0, 3),
+    inhibit_weights=(1, 2, 3),
+    inhibit_odds=2,
+    read=(0, 3),
+    read_weights=(1, 2, 3),
+    read_odds=2,
+    timings=(
+        IMMEDIATE,
+        fixed(0, 1, 2, 3, 4, 5, 31, 32, 33),
+        exponential(range(4), (0.0, 0.5, 1.0, 2.5, 7.25)),
+        uniform(range(4), range(4)),
+    ),
+    priorities=2,
+    guards=(HostCall("g", (0,)), HostCall("g", (1,))),
+    guard_odds=4,
+    action_odds=4,
+    action_by_index=True,
+)
+"""Nets in two subnets, host places (inputs uncapped), capacities, weights, inhibitor and
+read arcs, every timing (delays across the 32-tick wheel), priorities, guards, actions."""
+
+
 @st.composite
 def random_nets(draw: st.DrawFn) -> tuple[Net, list[tuple[int, str, int, int]]]:
-    n_p = draw(st.integers(1, 6))
-    n_t = draw(st.integers(1, 7))
-    b = NetBuilder("rnd")
-    hosts = []
-    for i in range(n_p):
-        role = draw(st.sampled_from([HostRole.NONE] * 4 + [HostRole.INPUT, HostRole.OUTPUT]))
-        cap = None if role is HostRole.INPUT else draw(st.one_of(st.none(), st.integers(1, 4)))
-        initial = draw(st.integers(0, 3 if cap is None else min(cap, 3)))
-        b.place(f"s{i // 3}.P{i}", initial=initial, capacity=cap, host=role)
-        hosts.append(role)
-    names = [p.name for p in b.places]
-    inputs = [i for i, r in enumerate(hosts) if r is HostRole.INPUT]
-    arcs = st.dictionaries(st.sampled_from(names), st.integers(1, 3), max_size=3)
-    for j in range(n_t):
-        kind = draw(st.sampled_from(list(TimingKind)))
-        timing = {
-            TimingKind.IMMEDIATE: Timing(TimingKind.IMMEDIATE),
-            TimingKind.FIXED: Timing(
-                TimingKind.FIXED, delay=draw(st.sampled_from([0, 1, 2, 3, 4, 5, 31, 32, 33]))
-            ),
-            TimingKind.EXPONENTIAL: Timing(
-                TimingKind.EXPONENTIAL,
-                delay=draw(st.integers(0, 3)),
-                mean=draw(st.sampled_from([0.0, 0.5, 1.0, 2.5, 7.25])),
-            ),
-            TimingKind.UNIFORM: Timing(
-                TimingKind.UNIFORM,
-                low=(lo := draw(st.integers(0, 3))),
-                high=lo + draw(st.integers(0, 3)),
-            ),
-        }[kind]
-        guard = HostCall("g", (draw(st.integers(0, 1)),)) if draw(st.integers(0, 3)) == 0 else None
-        action = None
-        if inputs and draw(st.integers(0, 3)) == 0:
-            action = HostCall("feed", (draw(st.sampled_from(inputs)),))
-        b.transition(
-            f"s{j % 2}.T{j}",
-            pre=draw(arcs),
-            post=draw(arcs),
-            inhibit=draw(arcs) if draw(st.booleans()) else None,
-            read=draw(arcs) if draw(st.booleans()) else None,
-            timing=timing,
-            priority=draw(st.integers(0, 2)),
-            guard=guard,
-            action=action,
-        )
+    """A net of :data:`SHAPE` and a schedule of injections into its input places and
+    takings from its output places."""
+    net = draw(nets(SHAPE))
+    hosts = [p.host for p in net.places]
+    n_p = len(hosts)
     schedule: list[tuple[int, str, int, int]] = []
     t = 0
     for _ in range(draw(st.integers(0, 4))):
@@ -407,7 +393,7 @@ def random_nets(draw: st.DrawFn) -> tuple[Net, list[tuple[int, str, int, int]]]:
             schedule.append((t, "inject", place, draw(st.integers(1, 3))))
         elif hosts[place] is HostRole.OUTPUT:
             schedule.append((t, "take", place, draw(st.integers(1, 3))))
-    return b.build(), schedule
+    return net, schedule
 
 
 @pytest.mark.slow

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
+from builders import three_robots, write_experiment
 
 import pnl
 from pnl.cli import main
@@ -22,29 +23,11 @@ seed = 1
 
 [components]
 counts = [12, 20]
-
-[[robots]]
-name = "one-arm"
-model = "{models}/robot1.pnl"
-
-[[robots]]
-name = "in-turns"
-model = "{models}/robot2.pnl"
-
-[[robots]]
-name = "collision-avoidance"
-model = "{models}/robot3.pnl"
-safety_distance = [0, 5]
-
-[measure]
-baselines = ["one-arm"]
-"""
+""" + three_robots("[0, 5]")
 
 
 def _write(tmp_path: Path, text: str) -> Path:
-    f = tmp_path / "exp.toml"
-    f.write_text(text.replace("{models}", str(MODELS)))
-    return f
+    return write_experiment(tmp_path, text)
 
 
 def test_fig8_file_declares_the_papers_sweep() -> None:

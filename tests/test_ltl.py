@@ -9,6 +9,7 @@ from collections.abc import Sequence
 import networkx as nx
 import numpy as np
 import pytest
+from builders import Shape, nets
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from ltl_words import formulas, lasso_truth
@@ -41,23 +42,23 @@ from pnl.temporal import (
     Until,
 )
 
-
-@st.composite
-def nets(draw: st.DrawFn) -> Net:
-    n_p = draw(st.integers(1, 3))
-    n_t = draw(st.integers(1, 4))
-    b = NetBuilder("rnd")
-    for p in range(n_p):
-        b.place(f"P{p}", draw(st.integers(0, 2)))
-    weights = st.dictionaries(st.sampled_from([f"P{p}" for p in range(n_p)]), st.integers(1, 2))
-    for t in range(n_t):
-        b.transition(
-            f"T{t}",
-            pre=draw(weights),
-            post=draw(weights),
-            inhibit=draw(st.one_of(st.just({}), weights)),
-        )
-    return b.build()
+NETS = nets(
+    Shape(
+        name=("rnd",),
+        place_names=("P{i}",),
+        transition_names="T{i}",
+        places=(1, 3),
+        transitions=(1, 4),
+        pre=(0, 3),
+        post_weights=(1, 2),
+        inhibit=(0, 3),
+        inhibit_weights=(1, 2),
+        inhibit_odds=2,
+        read=(0, 0),
+    )
+)
+"""Up to three places, four transitions: weights, inhibitor arcs, sources (so unbounded
+places too)."""
 
 
 def atoms(n_p: int, n_t: int) -> st.SearchStrategy[Formula]:
@@ -156,7 +157,7 @@ SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=list(H
 @SETTINGS
 @given(st.data())
 def test_random_nets_and_formulas(data: st.DataObject) -> None:
-    net = data.draw(nets())
+    net = data.draw(NETS)
     ss = space(net)
     f = data.draw(formulas(atoms(len(net.places), len(net.transitions)), max_leaves=6))
     r = check_ltl(ss, All(f))
@@ -187,7 +188,7 @@ def test_random_nets_and_formulas(data: st.DataObject) -> None:
 @SETTINGS
 @given(st.data())
 def test_globally_is_every_reachable_marking(data: st.DataObject) -> None:
-    net = data.draw(nets())
+    net = data.draw(NETS)
     ss = space(net)
     p = data.draw(atoms(len(net.places), len(net.transitions)))
     every = all(scalar_truth(ss, p, s) for s in range(ss.n_states))
@@ -201,7 +202,7 @@ def test_globally_is_every_reachable_marking(data: st.DataObject) -> None:
 def test_finally_and_infinitely_often_by_graph_search(data: st.DataObject) -> None:
     """``A F p`` fails iff a cycle of not-p states is reachable through not-p states from the
     initial one; ``A G F p`` fails iff a cycle of not-p states is reachable at all."""
-    net = data.draw(nets())
+    net = data.draw(NETS)
     ss = space(net)
     p = data.draw(atoms(len(net.places), len(net.transitions)))
     g = graph(ss)

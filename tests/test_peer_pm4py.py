@@ -9,55 +9,44 @@ witness must replay under the reference firing rule and strictly increase its pl
 from __future__ import annotations
 
 import functools
-import random
 
 import pytest
+from builders import pm4py_net, seeded_net, untimed
 
-from pnl.build import NetBuilder
 from pnl.compiler.analysis.verify import Options, Report, replay, verify
 from pnl.ir import Net
 
 pm4py = pytest.importorskip("pm4py")
 
 
+SHAPE = untimed(
+    max_places=6,
+    max_transitions=6,
+    inhibitors=False,
+    reads=False,
+    sources=True,
+    source_fallback=True,
+    max_post_arcs=2,
+    initial=(0, 0, 1, 1, 2),
+    pre_weights=(1, 2, 3),
+)
+"""Two to six places, one to six transitions, every one with an input: weights up to 3, no
+inhibitor or read arc, no capacity."""
+
+
 def random_net(seed: int) -> Net:
-    rng = random.Random(seed)
-    n_p, n_t = rng.randint(2, 6), rng.randint(1, 6)
-    b = NetBuilder(f"r{seed}")
-    for p in range(n_p):
-        b.place(f"p{p}", rng.choice([0, 0, 1, 1, 2]))
-    for t in range(n_t):
-        pre = {f"p{p}": rng.randint(1, 3) for p in rng.sample(range(n_p), rng.randint(0, 2))}
-        post = {f"p{p}": rng.randint(1, 3) for p in rng.sample(range(n_p), rng.randint(0, 2))}
-        if not pre:
-            pre = {f"p{rng.randrange(n_p)}": 1}
-        b.transition(f"t{t}", pre=pre, post=post)
-    return b.build()
+    return seeded_net(seed, SHAPE, f"r{seed}")
 
 
 def pm4py_graph(net: Net) -> tuple[int, int, bool]:
-    from pm4py.objects.petri_net.obj import Marking, PetriNet
-    from pm4py.objects.petri_net.utils import petri_utils
     from pm4py.objects.petri_net.utils.reachability_graph import construct_reachability_graph
 
-    pn = PetriNet(net.name)
-    places = [PetriNet.Place(p.name) for p in net.places]
-    for p in places:
-        pn.places.add(p)
-    for t in net.transitions:
-        tr = PetriNet.Transition(t.name, t.name)
-        pn.transitions.add(tr)
-        for p, w in t.pre:
-            petri_utils.add_arc_from_to(places[p], tr, pn, weight=w)
-        for p, w in t.post:
-            petri_utils.add_arc_from_to(tr, places[p], pn, weight=w)
-    m0 = Marking({places[p.index]: p.initial for p in net.places if p.initial})
-    ts = construct_reachability_graph(pn, m0)
+    ts = construct_reachability_graph(*pm4py_net(net))
     dead = any(not s.outgoing for s in ts.states)
     return len(ts.states), len(ts.transitions), dead
 
 
-SEEDS = list(range(60))
+SEEDS = list(range(120))  # two of them deadlock-free
 
 
 @functools.cache

@@ -3,17 +3,16 @@
 from __future__ import annotations
 
 import pytest
+from builders import Shape, fixed, nets, uniform
 from hypothesis import given, settings
-from hypothesis import strategies as st
 
 import pnl
-from pnl.build import NetBuilder
 from pnl.cli import main
 from pnl.compiler.formats.pnl_writer import KEYWORDS, mangle_all, write_pnl
 from pnl.compiler.formats.pnml_read import loads_pnml
 from pnl.compiler.formats.pnml_write import write_pnml
 from pnl.diagnostics import PnlError
-from pnl.ir import HostRole, Net, Timing, TimingKind
+from pnl.ir import IMMEDIATE, HostRole, Net
 
 HEAD = (
     '<pnml xmlns="http://www.pnml.org/version-2009/grammar/pnml"><net id="n" type="x"><page id="g">'
@@ -140,51 +139,34 @@ def _untimed(net: Net) -> tuple[object, ...]:
     )
 
 
-@st.composite
-def nets(draw: st.DrawFn) -> Net:
-    n_p = draw(st.integers(1, 5))
-    names = draw(
-        st.lists(
-            st.sampled_from(["A", "b c", "net", "x.y", "ok", "9z", "é"]), min_size=n_p, max_size=n_p
-        )
+NETS = nets(
+    Shape(
+        name=("N", "my net"),
+        place_names=tuple(f"{n}{{i}}" for n in ["A", "b c", "net", "x.y", "ok", "9z", "é"]),
+        transition_names="t {i}",
+        places=(1, 5),
+        transitions=(0, 4),
+        initial=(0, 1, 2, 3),
+        capacities=(None, 5),
+        above_initial=(1,),
+        hosts=tuple(HostRole),
+        pre=(0, 3),
+        pre_weights=(1, 2, 3, 4),
+        post_weights=(1, 2, 3, 4),
+        inhibit=(0, 3),
+        inhibit_weights=(1, 2, 3, 4),
+        read=(0, 3),
+        read_weights=(1, 2, 3, 4),
+        timings=(IMMEDIATE, fixed(2), uniform((1,), (3,))),
+        priorities=2,
     )
-    b = NetBuilder(draw(st.sampled_from(["N", "my net"])))
-    pnames = []
-    for i, n in enumerate(names):
-        pname = f"{n}{i}"
-        pnames.append(pname)
-        m0 = draw(st.integers(0, 3))
-        b.place(
-            pname,
-            m0,
-            draw(st.sampled_from([None, m0 + 1, 5])),
-            draw(st.sampled_from(list(HostRole))),
-        )
-    arcs = st.dictionaries(st.sampled_from(pnames), st.integers(1, 4), max_size=3)
-    for t in range(draw(st.integers(0, 4))):
-        timing = draw(
-            st.sampled_from(
-                [
-                    Timing(TimingKind.IMMEDIATE),
-                    Timing(TimingKind.FIXED, delay=2),
-                    Timing(TimingKind.UNIFORM, low=1, high=4),
-                ]
-            )
-        )
-        b.transition(
-            f"t {t}",
-            draw(arcs),
-            draw(arcs),
-            draw(arcs),
-            draw(arcs),
-            timing=timing,
-            priority=draw(st.integers(0, 2)),
-        )
-    return b.build()
+)
+"""Nets with names PNML and ``.pnl`` must mangle, every host role, capacities, weights,
+inhibitor and read arcs, three timings, priorities."""
 
 
 @settings(max_examples=60, deadline=None)
-@given(nets())
+@given(NETS)
 def test_round_trip_pnl_pnml_pnl(net: Net) -> None:
     text, _ = write_pnml(net)
     back = loads_pnml(text)

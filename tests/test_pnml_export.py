@@ -13,6 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from builders import Shape, fixed, nets
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -25,7 +26,7 @@ from pnl.compiler.formats.pnml_encode import PlainNet, encode
 from pnl.compiler.formats.pnml_read import loads_pnml
 from pnl.compiler.formats.pnml_write import DIALECTS, write_pnml
 from pnl.frontend import is_library
-from pnl.ir import HostRole, Net, Predicate, Timing, TimingKind
+from pnl.ir import IMMEDIATE, HostRole, Net, Predicate, Timing, TimingKind
 
 ROOT = Path(__file__).resolve().parent.parent
 Marking = tuple[int, ...]
@@ -308,42 +309,36 @@ def test_json_needs_an_output_file(capsys: pytest.CaptureFixture[str]) -> None:
 # ---------------------------------------------------------------- random nets
 
 
-@st.composite
-def nets(draw: st.DrawFn) -> Net:
-    n_p = draw(st.integers(1, 4))
-    b = NetBuilder("r")
-    names = [f"P{i}" for i in range(n_p)]
-    for n in names:
-        m0 = draw(st.integers(0, 2))
-        b.place(
-            n,
-            m0,
-            draw(st.sampled_from([None, max(1, m0), m0 + 1, 3])),
-            draw(st.sampled_from([HostRole.NONE, HostRole.NONE, HostRole.INPUT, HostRole.OUTPUT])),
-        )
-    arcs = st.dictionaries(st.sampled_from(names), st.integers(1, 3), max_size=2)
-    for t in range(draw(st.integers(1, 4))):
-        b.transition(
-            f"t{t}",
-            draw(arcs),
-            draw(arcs),
-            draw(arcs),
-            draw(arcs),
-            timing=draw(
-                st.sampled_from([Timing(TimingKind.IMMEDIATE), Timing(TimingKind.FIXED, delay=2)])
-            ),
-        )
-    return b.build()
+NETS = nets(
+    Shape(
+        place_names=("P{i}",),
+        places=(1, 4),
+        transitions=(1, 4),
+        capacities=(None, 3),
+        above_initial=(0, 1),
+        hosts=(HostRole.NONE, HostRole.NONE, HostRole.INPUT, HostRole.OUTPUT),
+        pre=(0, 2),
+        pre_weights=(1, 2, 3),
+        post=(0, 2),
+        inhibit=(0, 2),
+        inhibit_weights=(1, 2, 3),
+        read=(0, 2),
+        read_weights=(1, 2, 3),
+        timings=(IMMEDIATE, fixed(2)),
+    )
+)
+"""Little nets with host places, capacities (some full from the start), weighted input,
+output, inhibitor and read arcs, immediate and fixed-delay transitions."""
 
 
 @settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
-@given(nets(), st.booleans())
+@given(NETS, st.booleans())
 def test_random_net_reads_the_same_plainly(net: Net, timed: bool) -> None:
     _agree(net, timed, 400)
 
 
 @settings(max_examples=60, deadline=None)
-@given(nets(), st.sampled_from(sorted(DIALECTS)), st.booleans())
+@given(NETS, st.sampled_from(sorted(DIALECTS)), st.booleans())
 def test_every_dialect_reads_back(net: Net, dialect: str, timed: bool) -> None:
     text, _ = write_pnml(net, dialect, timed)
     back = loads_pnml(text)
@@ -452,7 +447,7 @@ def _plain_of(e: PlainNet) -> Plain:
 
 
 @settings(max_examples=150, deadline=None)
-@given(nets(), st.data())
+@given(NETS, st.data())
 def test_encoding_is_exact_with_unchecked_transitions(net: Net, data: st.DataObject) -> None:
     """Any set of transitions delivered without the capacity check (the verifier's
     ``uncapped``): the plain net moves exactly as :mod:`pnl.firing` with those checks skipped,

@@ -12,11 +12,11 @@ runs every file, large tier included.
 
 from __future__ import annotations
 
-import csv
 import re
 from pathlib import Path
 
 import pytest
+from builders import small_mcc_models
 from conftest import CORPUS
 
 from pnl.compiler.analysis.query import QueryOptions, check_queries
@@ -33,20 +33,9 @@ MODES = {
 }
 
 
-def _small_models() -> list[str]:
-    table = CORPUS / "mcc" / "ANSWERS.tsv"
-    if not table.is_file():
-        return []
-    with table.open(encoding="utf-8") as f:
-        rows = list(csv.DictReader(f, delimiter="\t"))
-    return sorted(
-        r["model"] for r in rows if r["states"].isdigit() and int(r["states"]) < MAX_STATES
-    )
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("mode", list(MODES))
-@pytest.mark.parametrize("model", _small_models())
+@pytest.mark.parametrize("model", small_mcc_models(MAX_STATES))
 def test_queries_match_oracle(corpus: Path, model: str, mode: str) -> None:
     d = corpus / "mcc" / model
     net = load_pnml(str(d / "model.pnml"))

@@ -18,8 +18,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
-from conftest import CORPUS
-from test_abstraction import random_timed_net
+from builders import random_timed_net, small_mcc_models
 from test_state_equation import random_formula
 
 from pnl.build import NetBuilder
@@ -209,22 +208,9 @@ def test_the_report_uses_it_when_the_exploration_stops() -> None:
 LP_FIRST = QueryOptions(state_equation_after=0)
 
 
-def _small(max_states: int) -> list[str]:
-    import csv
-
-    table = CORPUS / "mcc" / "ANSWERS.tsv"
-    if not table.is_file():
-        return []
-    with table.open(encoding="utf-8") as f:
-        rows = list(csv.DictReader(f, delimiter="\t"))
-    return sorted(
-        r["model"] for r in rows if r["states"].isdigit() and int(r["states"]) < max_states
-    )
-
-
 @pytest.mark.slow
 def test_corpus_oracles_with_the_state_equation(corpus: Path) -> None:
-    models = _small(2_000)
+    models = small_mcc_models(2_000)
     assert models
     wrong: list[str] = []
     by_lp = total = 0

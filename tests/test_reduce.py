@@ -16,10 +16,10 @@ markings (Railroad-PT-010, from 2,038,166).
 from __future__ import annotations
 
 import csv
-from collections import deque
 from pathlib import Path
 
 import pytest
+from builders import Shape, nets, shortest_paths
 from conftest import CORPUS
 from hypothesis import HealthCheck, assume, given, note, settings
 from hypothesis import strategies as st
@@ -28,7 +28,7 @@ from pnl.build import NetBuilder
 from pnl.compiler.analysis.reduce import Preserve, Reduction, reduce, reduce_for_query
 from pnl.compiler.analysis.statespace import Budget, compile_net, explore
 from pnl.compiler.formats.pnml_read import load_pnml
-from pnl.firing import capacities, enabled_transitions, fire, is_enabled, replay
+from pnl.firing import capacities, enabled_transitions, is_enabled, replay
 from pnl.ir import Compare, Net
 from pnl.temporal import And, Atom, Deadlock, Exists, Finally, Fireable, Query
 
@@ -36,57 +36,24 @@ Marking = tuple[int, ...]
 ROOT = Path(__file__).resolve().parent.parent
 
 
-@st.composite
-def nets(draw: st.DrawFn) -> Net:
-    """Random nets with chains of places and transitions, weights, inhibitor and read arcs
-    and capacities (inhibitor and read arcs on the chains' places too)."""
-    n_p, n_c = draw(st.integers(2, 6)), draw(st.integers(0, 2))
-    b = NetBuilder("r")
-    for p in range(n_p):
-        cap = draw(st.sampled_from([None, None, None, None, 2, 3]))
-        b.place(f"p{p}", draw(st.sampled_from([0, 0, 1, 1, 2])), capacity=cap)
-    for c in range(n_c):
-        b.place(f"c{c}", draw(st.sampled_from([0, 0, 0, 1, 2])))
-    names = [pl.name for pl in b.places]
-    places = st.sampled_from(names[:n_p])
-    anywhere = st.sampled_from(names)
-    weights = st.sampled_from([1, 1, 1, 2])
-    n_t = draw(st.integers(1, 6))
-    for t in range(n_t):
-        tests = st.booleans() if t else st.just(True)
-        b.transition(
-            f"t{t}",
-            pre=draw(st.dictionaries(places, weights, max_size=2)),
-            post=draw(st.dictionaries(places, st.sampled_from([1, 1, 1, 2, 3]), max_size=2)),
-            inhibit=draw(st.dictionaries(anywhere, st.integers(1, 3), max_size=int(draw(tests)))),
-            read=draw(st.dictionaries(anywhere, weights, max_size=int(draw(st.booleans())))),
-        )
-    for c in range(n_c):  # a chain a -> ca -> c -> cb -> z
-        mid = f"c{c}"
-        w = draw(st.sampled_from([1, 1, 2]))
-        post_a = {mid: w}
-        x, z = draw(places), draw(places)
-        if draw(st.booleans()):  # the producer has another output
-            post_a[x] = 1
-        b.transition(f"{mid}a", pre={draw(places): 1}, post=post_a)
-        pre_b = {mid: draw(st.sampled_from([1, w, 2]))}
-        if draw(st.booleans()):  # the consumer waits for another input too
-            pre_b[draw(places)] = 1
-        b.transition(f"{mid}b", pre=pre_b, post={z: 1})
-        if draw(st.booleans()):  # something between the two that the consumer's output stops
-            b.transition(f"{mid}v", pre={x: 1}, post={draw(places): 1}, inhibit={z: 1})
-    if draw(st.booleans()):  # a multiple of a transition
-        t = draw(st.integers(0, n_t - 1))
-        k = draw(st.sampled_from([1, 2, 2]))
-        tr = b.transitions[t]
-        b.transition(
-            f"m{t}",
-            pre={names[p]: k * v for p, v in tr.pre},
-            post={names[p]: k * v for p, v in tr.post},
-            inhibit={names[p]: v for p, v in tr.inhibit},
-            read={names[p]: v for p, v in tr.read},
-        )
-    return b.build()
+NETS = nets(
+    Shape(
+        capacities=(None, None, None, None, 2, 3),
+        initial=(0, 0, 1, 1, 2),
+        transitions=(1, 6),
+        pre=(0, 2),
+        pre_weights=(1, 1, 1, 2),
+        post=(0, 2),
+        post_weights=(1, 1, 1, 2, 3),
+        inhibit_weights=(1, 2, 3),
+        read_weights=(1, 1, 1, 2),
+        chains=2,
+        multiple=True,
+    )
+)
+"""Random nets with chains of places and transitions, weights, inhibitor and read arcs
+and capacities (inhibitor and read arcs on the chains' places too), maybe a multiple of a
+transition."""
 
 
 def describe(net: Net) -> str:
@@ -110,26 +77,6 @@ def describe(net: Net) -> str:
     return "\n".join(lines)
 
 
-def space(net: Net, limit: int = 2000) -> dict[Marking, list[str]] | None:
-    """Every reachable marking with a shortest firing sequence to it; ``None`` past
-    ``limit`` markings."""
-    caps = capacities(net)
-    m0 = net.initial_marking()
-    paths: dict[Marking, list[str]] = {m0: []}
-    todo = deque([m0])
-    while todo:
-        m = todo.popleft()
-        for t in net.transitions:
-            if is_enabled(t, m, caps):
-                m2 = fire(t, m)
-                if m2 not in paths:
-                    paths[m2] = [*paths[m], t.name]
-                    todo.append(m2)
-                    if len(paths) > limit:
-                        return None
-    return paths
-
-
 def view(net: Net, m: Marking, keep: list[str], kept: list[str]) -> tuple[object, ...]:
     """What the query reads in ``m``: the kept places, the enabled kept transitions, dead."""
     caps = capacities(net)
@@ -144,8 +91,8 @@ def check(
     r: Reduction, keep: list[str], kept: list[str], orig: dict[Marking, list[str]] | None = None
 ) -> None:
     """The contract of ``r.preserve``, on the complete state spaces of both nets."""
-    orig = orig or space(r.original)
-    red = space(r.net, 20_000)
+    orig = orig or shortest_paths(r.original)
+    red = shortest_paths(r.net, 20_000)
     assert orig is not None and red is not None
     with_dead = r.preserve != "reachability"
     reduced_views = set()
@@ -171,11 +118,11 @@ preserves = st.sampled_from(["deadlock", "reachability", "bisimulation"])
 
 
 @settings(max_examples=600, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(nets(), preserves, st.data())
+@given(NETS, preserves, st.data())
 def test_random_nets_keep_their_answers(net: Net, preserve: Preserve, data: st.DataObject) -> None:
     """A random kept set, then each place kept alone (a place the rules touch is thereby
     observed)."""
-    orig = space(net)
+    orig = shortest_paths(net)
     assume(orig is not None)
     note(describe(net))
     keep = data.draw(st.lists(st.sampled_from(net.place_names), unique=True, max_size=2))
@@ -189,11 +136,11 @@ def test_random_nets_keep_their_answers(net: Net, preserve: Preserve, data: st.D
 
 
 @settings(max_examples=300, deadline=None)
-@given(nets(), st.data())
+@given(NETS, st.data())
 def test_a_random_linear_predicate_is_reached_alike(net: Net, data: st.DataObject) -> None:
     """``E F (sum c_i * p_i >= k)`` and ``E F (deadlock and ...)`` through
     :func:`reduce_for_query`, with the lifted witness satisfying it on the original."""
-    orig = space(net)
+    orig = shortest_paths(net)
     assume(orig is not None)
     assert orig is not None
     places = data.draw(st.lists(st.integers(0, len(net.places) - 1), unique=True, min_size=1))
@@ -206,7 +153,7 @@ def test_a_random_linear_predicate_is_reached_alike(net: Net, data: st.DataObjec
     q = Query("q", Exists(Finally(And((Deadlock(), atom)) if dead else atom)), "reachability")
     r = reduce_for_query(net, q)
     assert r.preserve == ("deadlock" if dead else "reachability")
-    red = space(r.net, 20_000)
+    red = shortest_paths(r.net, 20_000)
     assert red is not None
     rpred = r.translate(atom)
     assert isinstance(rpred, Atom) and isinstance(rpred.pred, Compare)

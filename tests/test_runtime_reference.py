@@ -7,12 +7,13 @@ incremental enabling, no calendar).  Random nets must give identical traces.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
+from builders import Shape, exponential, fixed, nets, uniform
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from pnl.build import NetBuilder
 from pnl.firing import capacities, finish, is_enabled, start
 from pnl.ir import IMMEDIATE, HostCall, HostRole, Net, Timing, TimingKind, Transition
 from pnl.runtime import CapacityError, Host, MemoryTrace, Prng, Simulator, ZenoError
@@ -22,7 +23,19 @@ class RefZeno(Exception):
     pass
 
 
+def _delay(tm: Timing, rng: Prng) -> int:
+    if tm.kind is TimingKind.IMMEDIATE:
+        return 0
+    if tm.kind is TimingKind.FIXED:
+        return tm.delay
+    if tm.kind is TimingKind.EXPONENTIAL:
+        return tm.delay + int(rng.exponential_ticks(tm.mean))
+    return int(rng.uniform_int(tm.low, tm.high))
+
+
 def reference(net: Net, seed: int, policy: str, until: int, cap: int) -> list[tuple[Any, ...]]:
+    """The trace by the firing rule of :mod:`pnl.firing`, the guards answered by
+    :func:`guard_answer` and the ``feed`` actions injecting a token when there is room."""
     rng = Prng(seed)
     caps = capacities(net)
     m = net.initial_marking()
@@ -41,29 +54,29 @@ def reference(net: Net, seed: int, policy: str, until: int, cap: int) -> list[tu
             out.append(("end", now, s, t.name))
         starts = 0
         while True:
-            cands = [t for t in net.transitions if is_enabled(t, m, caps, pending)]
+            cands = [
+                t
+                for t in net.transitions
+                if is_enabled(t, m, caps, pending)
+                and (t.guard is None or guard_answer(int(t.guard.args[0]), t.index, seq))
+            ]
             if not cands:
                 break
             top = max(t.priority for t in cands)
             tied = [t for t in cands if t.priority == top]
-            if policy == "order" or len(tied) == 1:
-                t = tied[0]
-            else:
-                t = tied[rng.below(len(tied))]
+            t = tied[0] if policy == "order" or len(tied) == 1 else tied[rng.below(len(tied))]
             starts += 1
             if starts > cap:
                 raise RefZeno
             m = start(t, m)
             s, seq = seq, seq + 1
-            tm = t.timing
-            if tm.kind is TimingKind.IMMEDIATE:
-                d = 0
-            elif tm.kind is TimingKind.FIXED:
-                d = tm.delay
-            elif tm.kind is TimingKind.EXPONENTIAL:
-                d = tm.delay + rng.exponential_ticks(tm.mean)
-            else:
-                d = rng.uniform_int(tm.low, tm.high)
+            if t.action is not None:
+                p = net.place_index(str(t.action.args[0]))
+                c = caps[p]
+                if c is None or m[p] + pending[p] + 1 <= c:
+                    m = m[:p] + (m[p] + 1,) + m[p + 1 :]
+                    out.append(("inject", now, net.places[p].name))
+            d = _delay(t.timing, rng)
             if d == 0:
                 m = finish(t, m)
                 out.append(("fire", now, s, t.name))
@@ -80,64 +93,48 @@ def reference(net: Net, seed: int, policy: str, until: int, cap: int) -> list[tu
         now = nxt
 
 
-TIMINGS = st.one_of(
-    st.just(IMMEDIATE),
-    st.builds(lambda k: Timing(TimingKind.FIXED, delay=k), st.integers(0, 4)),
-    st.builds(
-        lambda k, mean: Timing(TimingKind.EXPONENTIAL, delay=k, mean=mean),
-        st.integers(0, 3),
-        st.sampled_from([0.0, 0.5, 1.5, 4.0]),
+PLAIN = Shape(
+    name=("random",),
+    place_names=("P{i}",),
+    transition_names="T{i}",
+    places=(1, 5),
+    transitions=(1, 6),
+    initial=(0, 1, 2, 3),
+    capacities=(None, None, None, None, 1, 2, 3, 4),
+    initial_up_to_capacity=True,
+    pre=(0, 3),
+    post=(0, 3),
+    post_weights=(1, 2),
+    inhibit=(0, 3),
+    inhibit_weights=(1, 2),
+    inhibit_odds=3,
+    read=(0, 3),
+    read_weights=(1, 2),
+    read_odds=3,
+    timings=(
+        IMMEDIATE,
+        fixed(0, 1, 2, 3, 4),
+        exponential(range(4), (0.0, 0.5, 1.5, 4.0)),
+        uniform(range(4), range(4)),
     ),
-    st.builds(
-        lambda lo, span: Timing(TimingKind.UNIFORM, low=lo, high=lo + span),
-        st.integers(0, 3),
-        st.integers(0, 3),
-    ),
+    priorities=2,
 )
+"""Capacities, weights, inhibitor and read arcs, every kind of timing, priorities."""
 
+CONSERVATIVE = replace(
+    PLAIN, capacities=(None,), conservative=True, pre=(1, 2), inhibit=(0, 0), read=(0, 0)
+)
+"""Every transition gives as many tokens (1 or 2) as it takes, no capacity: ``sum(m)`` is a
+P-invariant."""
 
-@st.composite
-def nets(draw: st.DrawFn, conservative: bool = False) -> Net:
-    n_p = draw(st.integers(1, 5))
-    n_t = draw(st.integers(1, 6))
-    b = NetBuilder("random")
-    names = [f"P{i}" for i in range(n_p)]
-    for name in names:
-        cap = None if conservative else draw(st.one_of(st.none(), st.integers(1, 4)))
-        initial = draw(st.integers(0, 3))
-        if cap is not None:
-            initial = min(initial, cap)
-        b.place(name, initial=initial, capacity=cap)
-    arcs = st.dictionaries(st.sampled_from(names), st.integers(1, 2), max_size=3)
-    for i in range(n_t):
-        if conservative:
-            k = draw(st.integers(1, 2))
-            pre_list = draw(st.lists(st.sampled_from(names), min_size=k, max_size=k))
-            post_list = draw(st.lists(st.sampled_from(names), min_size=k, max_size=k))
-            pre: dict[str, int] = {}
-            post: dict[str, int] = {}
-            for p in pre_list:
-                pre[p] = pre.get(p, 0) + 1
-            for p in post_list:
-                post[p] = post.get(p, 0) + 1
-            inhibit: dict[str, int] = {}
-            read: dict[str, int] = {}
-        else:
-            pre, post, inhibit, read = draw(arcs), draw(arcs), draw(arcs), draw(arcs)
-            if draw(st.integers(0, 2)):
-                inhibit = {}
-            if draw(st.integers(0, 2)):
-                read = {}
-        b.transition(
-            f"T{i}",
-            pre=pre,
-            post=post,
-            inhibit=inhibit,
-            read=read,
-            timing=draw(TIMINGS),
-            priority=draw(st.integers(0, 2)),
-        )
-    return b.build()
+HOSTED = replace(
+    PLAIN,
+    hosts=(HostRole.INPUT, HostRole.NONE, HostRole.NONE),
+    guards=tuple(HostCall("g", (k,)) for k in range(3)),
+    guard_odds=2,
+    action_odds=2,
+)
+"""With input places, guards and actions feeding an input place."""
 
 
 def simulated(net: Net, seed: int, policy: str, until: int, cap: int) -> list[tuple[Any, ...]]:
@@ -156,7 +153,7 @@ def simulated(net: Net, seed: int, policy: str, until: int, cap: int) -> list[tu
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
-    net=nets(),
+    net=nets(PLAIN),
     seed=st.integers(0, 2**64 - 1),
     policy=st.sampled_from(["order", "random"]),
     until=st.integers(0, 25),
@@ -177,7 +174,7 @@ def test_same_trace_as_the_reference(net: Net, seed: int, policy: str, until: in
 
 
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(net=nets(), seed=st.integers(0, 1000), policy=st.sampled_from(["order", "random"]))
+@given(net=nets(PLAIN), seed=st.integers(0, 1000), policy=st.sampled_from(["order", "random"]))
 def test_every_start_is_allowed_by_the_firing_rule(net: Net, seed: int, policy: str) -> None:
     trace = MemoryTrace()
     sim = Simulator(net, seed=seed, policy=policy, max_firings_per_instant=60, trace=trace)
@@ -212,7 +209,7 @@ def test_every_start_is_allowed_by_the_firing_rule(net: Net, seed: int, policy: 
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(net=nets(conservative=True), seed=st.integers(0, 1000))
+@given(net=nets(CONSERVATIVE), seed=st.integers(0, 1000))
 def test_p_invariant_kept_counting_tokens_in_flight(net: Net, seed: int) -> None:
     # every transition moves as many tokens as it takes: sum(m) + sum(pending) is invariant
     total = sum(net.initial_marking())
@@ -249,112 +246,9 @@ class ScriptHost(Host):
             pass
 
 
-def reference_hosted(net: Net, seed: int, policy: str, until: int, cap: int) -> list[Any]:
-    rng = Prng(seed)
-    caps = capacities(net)
-    m = list(net.initial_marking())
-    pending = [0] * len(net.places)
-    flight: list[tuple[int, int, int]] = []
-    now, seq = 0, 0
-    out: list[Any] = []
-    while True:
-        flight.sort()
-        while flight and flight[0][0] <= now:
-            _, s, ti = flight.pop(0)
-            t = net.transitions[ti]
-            for p, w in t.post:
-                m[p] += w
-                pending[p] -= w
-            out.append(("end", now, s, t.name))
-        starts = 0
-        while True:
-            cands = [
-                t
-                for t in net.transitions
-                if is_enabled(t, m, caps, pending)
-                and (t.guard is None or guard_answer(int(t.guard.args[0]), t.index, seq))
-            ]
-            if not cands:
-                break
-            top = max(t.priority for t in cands)
-            tied = [t for t in cands if t.priority == top]
-            t = tied[0] if policy == "order" or len(tied) == 1 else tied[rng.below(len(tied))]
-            starts += 1
-            if starts > cap:
-                raise RefZeno
-            for p, w in t.pre:
-                m[p] -= w
-            s, seq = seq, seq + 1
-            if t.action is not None:
-                p = net.place_index(str(t.action.args[0]))
-                c = caps[p]
-                if c is None or m[p] + pending[p] + 1 <= c:
-                    m[p] += 1
-                    out.append(("inject", now, net.places[p].name))
-            tm = t.timing
-            if tm.kind is TimingKind.IMMEDIATE:
-                d = 0
-            elif tm.kind is TimingKind.FIXED:
-                d = tm.delay
-            elif tm.kind is TimingKind.EXPONENTIAL:
-                d = tm.delay + rng.exponential_ticks(tm.mean)
-            else:
-                d = rng.uniform_int(tm.low, tm.high)
-            if d == 0:
-                for p, w in t.post:
-                    m[p] += w
-                out.append(("fire", now, s, t.name))
-            else:
-                for p, w in t.post:
-                    pending[p] += w
-                flight.append((now + d, s, t.index))
-                out.append(("start", now, s, t.name, now + d))
-        if not flight:
-            return out
-        nxt = min(f for f, _, _ in flight)
-        if nxt > until:
-            return out
-        now = nxt
-
-
-@st.composite
-def hosted_nets(draw: st.DrawFn) -> Net:
-    base = draw(nets())
-    b = NetBuilder("hosted")
-    inputs: list[str] = []
-    for p in base.places:
-        role = HostRole.INPUT if draw(st.integers(0, 2)) == 0 else HostRole.NONE
-        if role is HostRole.INPUT:
-            inputs.append(p.name)
-        b.place(p.name, p.initial, p.capacity, role)
-    place_names = [p.name for p in base.places]
-    for t in base.transitions:
-        guard = HostCall("g", (draw(st.integers(0, 2)),)) if draw(st.booleans()) else None
-        action = None
-        with_action: bool = draw(st.booleans())
-        if inputs and with_action:
-            action = HostCall("feed", (draw(st.sampled_from(inputs)),))
-
-        def arcs(a: tuple[tuple[int, int], ...]) -> dict[str, int]:
-            return {place_names[p]: w for p, w in a}
-
-        b.transition(
-            t.name,
-            arcs(t.pre),
-            arcs(t.post),
-            arcs(t.inhibit),
-            arcs(t.read),
-            t.timing,
-            t.priority,
-            guard,
-            action,
-        )
-    return b.build()
-
-
 @settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
-    net=hosted_nets(),
+    net=nets(HOSTED),
     seed=st.integers(0, 2**64 - 1),
     policy=st.sampled_from(["order", "random"]),
     until=st.integers(0, 20),
@@ -364,7 +258,7 @@ def test_guards_and_actions_same_trace_as_the_reference(
 ) -> None:
     cap = 40
     try:
-        expected: list[Any] | None = reference_hosted(net, seed, policy, until, cap)
+        expected: list[Any] | None = reference(net, seed, policy, until, cap)
     except RefZeno:
         expected = None
     trace = MemoryTrace()

@@ -12,7 +12,7 @@ import random
 from collections.abc import Sequence
 
 import pytest
-from test_abstraction import random_timed_net
+from builders import random_timed_net
 
 from pnl.build import NetBuilder
 from pnl.compiler.analysis.state_equation import FEASIBLE, INFEASIBLE, max_tokens, may_reach

@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from builders import three_robots, write_experiment
 
 import pnl
 from pnl.runtime.robot.facade import load_experiment, run_experiment, to_csv
@@ -28,29 +29,8 @@ seeds = "1-3"
 
 [components]
 counts = [10]
-
-[[robots]]
-name = "one-arm"
-model = "{models}/robot1.pnl"
-
-[[robots]]
-name = "in-turns"
-model = "{models}/robot2.pnl"
-
-[[robots]]
-name = "collision-avoidance"
-model = "{models}/robot3.pnl"
-safety_distance = [0, 3]
-
-[measure]
-baselines = ["one-arm"]
-"""
-
-
-def _write(tmp_path: Path, text: str, models: Path = MODELS, name: str = "exp.toml") -> Path:
-    f = tmp_path / name
-    f.write_text(text.replace("{models}", str(models)))
-    return f
+""" + three_robots("[0, 3]")
+_write = write_experiment
 
 
 @pytest.fixture(scope="module")

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import json
 import random
-from collections import deque
 
 import numpy as np
 import pytest
+from builders import reference_space, seeded_net, shortest_paths, untimed
 
 import pnl
 from pnl.build import NetBuilder
@@ -17,56 +17,31 @@ from pnl.compiler.analysis.coverability import coverability
 from pnl.compiler.analysis.invariants import incidence, invariants
 from pnl.compiler.analysis.statespace import Budget, compile_net, explore
 from pnl.compiler.analysis.verify import Options, replay, verify
-from pnl.firing import capacities, fire, is_enabled
 from pnl.ir import Net, Timing, TimingKind
 
-
-def reference_bfs(net: Net, limit: int = 20000) -> tuple[set[tuple[int, ...]], int, int]:
-    """Plain BFS on pnl.firing: (markings, edges, dead markings)."""
-    caps = capacities(net)
-    m0 = net.initial_marking()
-    seen = {m0}
-    todo = deque([m0])
-    edges = dead = 0
-    while todo:
-        m = todo.popleft()
-        k = 0
-        for t in net.transitions:
-            if is_enabled(t, m, caps):
-                k += 1
-                m2 = fire(t, m)
-                if m2 not in seen:
-                    seen.add(m2)
-                    todo.append(m2)
-                    assert len(seen) < limit
-        edges += k
-        dead += k == 0
-    return seen, edges, dead
+INHIBITOR_NETS = untimed(
+    capacities=True,
+    max_places=5,
+    max_transitions=6,
+    max_post_arcs=2,
+    max_post_weight=2,
+    max_inhibit_weight=3,
+)
+"""Capacities, weights, inhibitor and read arcs."""
 
 
 def random_inhibitor_net(seed: int) -> Net:
-    rng = random.Random(seed)
-    n_p = rng.randint(2, 5)
-    b = NetBuilder(f"i{seed}")
-    for p in range(n_p):
-        b.place(f"p{p}", rng.choice([0, 1, 2]), capacity=rng.choice([None, None, 2, 3]))
-    for t in range(rng.randint(1, 6)):
-        pre = {f"p{p}": rng.randint(1, 2) for p in rng.sample(range(n_p), rng.randint(1, 2))}
-        post = {f"p{p}": rng.randint(1, 2) for p in rng.sample(range(n_p), rng.randint(0, 2))}
-        inh = {f"p{p}": rng.randint(1, 3) for p in rng.sample(range(n_p), rng.randint(0, 1))}
-        read = {f"p{p}": 1 for p in rng.sample(range(n_p), rng.randint(0, 1))}
-        b.transition(f"t{t}", pre=pre, post=post, inhibit=inh, read=read)
-    return b.build()
+    return seeded_net(seed, INHIBITOR_NETS, f"i{seed}")
 
 
 @pytest.mark.parametrize("seed", range(40))
 def test_explorer_matches_reference_firing_rule(seed: int) -> None:
     net = random_inhibitor_net(seed)
     # bounded by construction? not always: skip the unbounded ones via a budget
-    try:
-        ref, edges, dead = reference_bfs(net, 3000)
-    except AssertionError:
+    found = reference_space(net, 3000)
+    if found is None:
         pytest.skip("unbounded sample")
+    ref, edges, dead = found
     from pnl.compiler.analysis.statespace import VectorExplorer
 
     both = VectorExplorer(loop_max_transitions=0).explore(compile_net(net), Budget())
@@ -97,21 +72,10 @@ def test_paths_are_shortest_across_chunks(seed: int) -> None:
     from pnl.compiler.analysis.statespace import VectorExplorer
 
     net = random_inhibitor_net(seed)
-    try:
-        ref, _, _ = reference_bfs(net, 3000)
-    except AssertionError:
+    paths = shortest_paths(net, 3000)
+    if paths is None:
         pytest.skip("unbounded sample")
-    dist = {net.initial_marking(): 0}
-    todo = deque([net.initial_marking()])
-    caps = capacities(net)
-    while todo:
-        m = todo.popleft()
-        for t in net.transitions:
-            if is_enabled(t, m, caps):
-                m2 = fire(t, m)
-                if m2 not in dist:
-                    dist[m2] = dist[m] + 1
-                    todo.append(m2)
+    dist = {m: len(p) for m, p in paths.items()}
     for chunk, loop in ((1, 40), (3, 0), (2, 40)):
         ss = VectorExplorer(chunk=chunk, loop_max_transitions=loop).explore(
             compile_net(net), Budget()
@@ -152,7 +116,9 @@ def test_fields_widen_on_demand(limit: int) -> None:
     b.transition("grow", pre={"A": 1}, post={"A": 1, "B": 7}, inhibit={"B": limit})
     b.transition("move", pre={"B": 1, "C": 1}, post={"C": 1})
     net = b.build()
-    ref, edges, dead = reference_bfs(net, 200_000)
+    found = reference_space(net, 200_000)
+    assert found is not None
+    ref, edges, dead = found
     for chunk in (16384, 2):
         ss = VectorExplorer(chunk=chunk).explore(compile_net(net), Budget())
         assert ss.complete and {ss.marking(i) for i in range(ss.n_states)} == ref
