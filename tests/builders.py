@@ -57,10 +57,8 @@ class Drawn:
         return self.draw(st.sampled_from(options))
 
     def sample(self, options: Sequence[T], k: int) -> list[T]:
-        if k == 0:
-            return []
-        ix = st.integers(0, len(options) - 1)
-        return [options[i] for i in self.draw(st.lists(ix, min_size=k, max_size=k, unique=True))]
+        left = list(options)  # one draw per element: never an invalid example
+        return [left.pop(self.draw(st.integers(0, len(left) - 1))) for _ in range(k)]
 
 
 class Seeded:
