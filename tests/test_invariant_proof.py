@@ -6,9 +6,11 @@ abstraction; it proves Robot 3 deadlock-free without exploring."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
 
-from builders import random_model, reference_space, untimed_nets
+import pytest
+from builders import random_model, random_timed_net, reference_space, untimed_nets
 from hypothesis import given, settings
 
 from pnl import load
@@ -57,13 +59,15 @@ def test_invariants_refute_what_the_state_equation_admits() -> None:
     assert not prove_unreachable(worse, compile_net(worse), Deadlock()).proved
 
 
-def test_random_timed_models_agree_with_their_full_space() -> None:
-    """The verifier's proof on the untimed abstraction of timed, guarded, host-connected
-    random models: where it proves deadlock freedom the full space has no dead or stuck
-    marking that is not final."""
+@pytest.mark.slow
+@pytest.mark.parametrize("generator", [random_model, random_timed_net])
+def test_random_timed_models_agree_with_their_full_space(generator: Callable[[int], Net]) -> None:
+    """The verifier's proof on the untimed abstraction of timed, prioritised, guarded,
+    host-connected random models: where it proves deadlock freedom the full space has no
+    dead or stuck marking that is not final (most of these models have one)."""
     proved = compared = 0
-    for seed in range(60):
-        net = random_model(seed)
+    for seed in range(150):
+        net = generator(seed)
         base = Options(max_states=5_000, liveness=False)
         full = verify(net, replace(base, reduction=False))
         if not full.space.complete:
@@ -76,7 +80,7 @@ def test_random_timed_models_agree_with_their_full_space() -> None:
             proved += 1
             assert verdict.status == "holds"
             assert full.deadlock_free.status == "holds", seed
-    assert compared > 30 and proved > 0, (compared, proved)
+    assert compared > 80 and proved > 0, (compared, proved)
 
 
 def test_robot3_deadlock_free_without_exploring() -> None:
