@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 from builders import random_model, random_timed_net, reference_space, untimed_nets
@@ -92,3 +93,32 @@ def test_robot3_deadlock_free_without_exploring() -> None:
     a = ctx.abstraction
     formula = stuck_formula(ctx.compiled, [f.predicate for f in a.model.finals])
     assert "Fireable" in repr(formula)
+
+
+ORDERS = """
+net Orders {
+    place check = 1, stage, order capacity 1;
+    transition colliding: check -> stage inhibit order;
+    transition halting: stage -> check, order;
+    transition forgetting: check, order -> check;
+}
+"""
+
+
+def test_cli_proof_in_the_json(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
+    """With a budget of one marking the stubborn-set space cannot decide: the proof does,
+    and the report on standard output stays valid JSON (the solver's C output is
+    silenced)."""
+    import json
+
+    from pnl.cli import main
+
+    path = tmp_path / "orders.pnl"
+    path.write_text(ORDERS)
+    argv = ["verify", str(path), "--deadlock-only", "--max-states", "1", "--format", "json"]
+    assert main(argv) == 0
+    j = json.loads(capfd.readouterr().out)
+    assert j["deadlock_free"]["status"] == "holds"
+    assert j["deadlock_free"]["invariants"] == ["stage + order <= 1"]
+    assert "invariant-deadlock" in j["reduction"]["applied"]
+    assert main([*argv, "--no-reduction"]) == 3  # unknown: the budget is reached

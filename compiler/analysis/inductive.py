@@ -47,14 +47,15 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
-from scipy.optimize import Bounds, LinearConstraint, milp
+from scipy.optimize import Bounds, LinearConstraint
 from scipy.sparse import coo_matrix
 
+from pnl.compiler.analysis.highs import solve_milp
 from pnl.compiler.analysis.statespace import CompiledNet
 
 INF = float("inf")
@@ -148,8 +149,17 @@ class _Program:
         invariants: Sequence[Invariant] = (),
         target: int | None = None,
         point: Sequence[int] | None = None,
+        flows: Sequence[Mapping[int, int]] | None = None,
     ) -> None:
         self.net = net
+        # μ ranges over the P-subvariants (Cᵀμ <= 0), or over the span of ``flows``
+        # (P-semiflows: Cᵀμ = 0 by construction, a smaller program)
+        self.flows = None
+        if flows is not None:
+            self.flows = np.zeros((len(flows), net.n_places), dtype=np.int64)
+            for k, f in enumerate(flows):
+                for q, w in f.items():
+                    self.flows[k, q] = w
         self.invariants = invariants
         self.point = None if point is None else np.asarray(point, dtype=np.int64)
         n_p = net.n_places
@@ -178,8 +188,9 @@ class _Program:
     def _multipliers(self, t: int, ups: list[tuple[int, int]]) -> _Guarded:
         net = self.net
         g = self._var(0.0, 1.0, 1)
-        mu = self._var(-_L, _L)
-        for _ in range(1, self.n_p):
+        width = self.n_p if self.flows is None else self.flows.shape[0]
+        mu = len(self.lo)
+        for _ in range(width):
             self._var(-_L, _L)
         nu = {q: self._var(0.0, _L) for q in range(self.n_p) if math.isfinite(self.known[q])}
         alpha = tuple(
@@ -205,37 +216,13 @@ class _Program:
             rows.add({**eff, gd.g: spread}, -INF, spread)
             # g = 0: the dual certificate; with g = 1 zero multipliers satisfy it
             for q in range(n_p):
-                coefs = {gd.mu + q: 1.0, q: -1.0, gd.g: _Y}
-                if q in gd.nu:
-                    coefs[gd.nu[q]] = 1.0
-                for var, p, _ in gd.alpha:
-                    if p == q:
-                        coefs[var] = coefs.get(var, 0.0) - 1.0
-                for var, p, _ in gd.beta:
-                    if p == q:
-                        coefs[var] = coefs.get(var, 0.0) + 1.0
-                for var, inv in zip(gd.gamma, self.invariants, strict=True):
-                    if inv.weights[q]:
-                        coefs[var] = inv.weights[q] / _DEN
-                rows.add(coefs, 0.0, INF)
-            for s in range(self.net.n_transitions):  # Cᵀμ <= 0
-                nz = np.flatnonzero(d[s]).tolist()
-                if nz:
-                    rows.add({gd.mu + q: float(d[s, q]) for q in nz}, -INF, 0.0)
-            obj: dict[int, float] = {gd.mu + q: float(m0[q]) for q in range(n_p) if m0[q]}
-            for q, var in gd.nu.items():
-                obj[var] = float(self.known[q])
-            for var, _, w in gd.alpha:
-                obj[var] = -float(w)
-            for var, _, top in gd.beta:
-                obj[var] = float(top)
-            for var, inv in zip(gd.gamma, self.invariants, strict=True):
-                obj[var] = inv.bound / _DEN
-            for q in range(n_p):
-                c = float(d[t, q])
-                if c:
-                    obj[q] = obj.get(q, 0.0) + c
-            obj[self.b] = -1.0
+                rows.add(self._cover(gd, q), 0.0, INF)
+            if self.flows is None:
+                for s in range(self.net.n_transitions):  # Cᵀμ <= 0
+                    nz = np.flatnonzero(d[s]).tolist()
+                    if nz:
+                        rows.add({gd.mu + q: float(d[s, q]) for q in nz}, -INF, 0.0)
+            obj = self._value(gd, t)
             obj[gd.g] = -spread
             rows.add(obj, -INF, 0.0)
         init = {q: float(m0[q]) for q in range(n_p) if m0[q]}
@@ -244,6 +231,48 @@ class _Program:
             at = {q: float(self.point[q]) for q in range(n_p) if self.point[q]}
             rows.add({**at, self.b: -1.0}, 0.5, INF)
         return rows
+
+    def _cover(self, gd: _Guarded, q: int) -> dict[int, float]:
+        """The dual constraint of place ``q`` (``μ + ν - α + β + Σγ·inv - y >= 0`` at
+        ``q``, relaxed by ``Y·g``)."""
+        if self.flows is None:
+            coefs = {gd.mu + q: 1.0, q: -1.0, gd.g: _Y}
+        else:
+            coefs = {gd.mu + k: float(w) for k, w in enumerate(self.flows[:, q]) if w}
+            coefs.update({q: -1.0, gd.g: _Y})
+        if q in gd.nu:
+            coefs[gd.nu[q]] = 1.0
+        for var, p, _ in gd.alpha:
+            if p == q:
+                coefs[var] = coefs.get(var, 0.0) - 1.0
+        for var, p, _ in gd.beta:
+            if p == q:
+                coefs[var] = coefs.get(var, 0.0) + 1.0
+        for var, inv in zip(gd.gamma, self.invariants, strict=True):
+            if inv.weights[q]:
+                coefs[var] = inv.weights[q] / _DEN
+        return coefs
+
+    def _value(self, gd: _Guarded, t: int) -> dict[int, float]:
+        """The dual objective plus ``y·Δt - b`` (at most 0 for a certificate)."""
+        n_p, d, m0 = self.n_p, self.delta, self.m0
+        if self.flows is None:
+            obj = {gd.mu + q: float(m0[q]) for q in range(n_p) if m0[q]}
+        else:
+            at0 = self.flows @ m0
+            obj = {gd.mu + k: float(v) for k, v in enumerate(at0.tolist()) if v}
+        for q, var in gd.nu.items():
+            obj[var] = float(self.known[q])
+        for var, _, w in gd.alpha:
+            obj[var] = -float(w)
+        for var, _, top in gd.beta:
+            obj[var] = float(top)
+        for var, inv in zip(gd.gamma, self.invariants, strict=True):
+            obj[var] = inv.bound / _DEN
+        for q in np.flatnonzero(d[t]).tolist():
+            obj[q] = obj.get(q, 0.0) + float(d[t, q])
+        obj[self.b] = -1.0
+        return obj
 
     def solve(self, time_limit: float) -> Invariant | None:
         """A checked invariant that bounds the target, or ``None`` (none found)."""
@@ -254,7 +283,7 @@ class _Program:
         cost[self.b] = 1.0
         if self.point is not None:  # violated the most: the least b - y·point
             cost[: self.n_p] = -self.point
-        res = milp(
+        res = solve_milp(
             cost,
             constraints=LinearConstraint(a, np.array(rows.lo), np.array(rows.hi)),
             integrality=np.array(self.integral),
@@ -299,7 +328,10 @@ class _Program:
         b: float,
     ) -> bool:
         d, m0 = self.delta, self.m0
-        mu = x[gd.mu : gd.mu + self.n_p]
+        if self.flows is None:
+            mu = x[gd.mu : gd.mu + self.n_p]
+        else:
+            mu = self.flows.T @ x[gd.mu : gd.mu + self.flows.shape[0]]
         if (d @ mu > _TOL).any():
             return False
         cover = mu - y
@@ -334,11 +366,13 @@ def inductive_bounds(
     places: Sequence[int],
     known: Sequence[float] | None = None,
     time_limit: float = 5.0,
+    flows: Sequence[Mapping[int, int]] | None = None,
 ) -> dict[int, int]:
     """A bound of each of ``places`` that an inductive invariant proves (see the module's
     docstring), within ``time_limit`` seconds in all; ``known``: bounds every reachable
     marking respects (``inf``: none), used by the proofs and extended by each bound found,
-    so a bound may rest on an earlier one.  Without inhibitor arcs and capacities an
+    so a bound may rest on an earlier one; ``flows``: the net's P-semiflows, if known (as
+    in :func:`separating_invariant`).  Without inhibitor arcs and capacities an
     invariant is a P-subvariant, whose bound the state equation already gives: nothing is
     tried."""
     ub = [INF] * net.n_places if known is None else [float(b) for b in known]
@@ -354,7 +388,12 @@ def inductive_bounds(
             left = end - time.monotonic()
             if left <= 0:
                 return out
-            got = _Program(net, ub, target=p).solve(left)
+            got = None
+            if flows is not None:  # the smaller program first (see separating_invariant)
+                got = _Program(net, ub, target=p, flows=flows).solve(left)
+                left = end - time.monotonic()
+            if got is None and left > 0:
+                got = _Program(net, ub, target=p).solve(left)
             if got is None:
                 continue
             for q in list(todo):  # it bounds every place it weighs
@@ -373,14 +412,24 @@ def separating_invariant(
     known: Sequence[float] | None = None,
     invariants: Sequence[Invariant] = (),
     time_limit: float = 5.0,
+    flows: Sequence[Mapping[int, int]] | None = None,
 ) -> Invariant | None:
     """An inductive invariant (as :func:`inductive_bounds` finds them) that the marking
     ``point`` violates, so ``point`` is not reachable; ``invariants``: ones already proved,
-    which the proof may use.  ``None``: none found within ``time_limit`` seconds."""
+    which the proof may use.  ``None``: none found within ``time_limit`` seconds.
+
+    With ``flows`` (P-semiflows of the net) the smaller program whose certificates take
+    ``μ`` in their span is tried first (a few times faster), then the full one."""
     ub = [INF] * net.n_places if known is None else [float(b) for b in known]
     if not any(_upper_conditions(net, t) for t in range(net.n_transitions)):
         return None
-    return _Program(net, ub, invariants, point=point).solve(time_limit)
+    end = time.monotonic() + time_limit
+    if flows is not None:
+        got = _Program(net, ub, invariants, point=point, flows=flows).solve(time_limit)
+        if got is not None:
+            return got
+    left = end - time.monotonic()
+    return None if left <= 0 else _Program(net, ub, invariants, point=point).solve(left)
 
 
 __all__ = ["Invariant", "inductive_bounds", "separating_invariant"]

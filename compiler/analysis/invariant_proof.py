@@ -36,7 +36,7 @@ even in the reduced space.
 from __future__ import annotations
 
 import time
-from collections.abc import Collection, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 
 from pnl.compiler.analysis.inductive import Invariant, separating_invariant
@@ -66,11 +66,14 @@ def prove_unreachable(
     bounds: Sequence[float] | None = None,
     time_limit: float = 60.0,
     max_rounds: int = 200,
+    flows: Sequence[Mapping[int, int]] | None = None,
 ) -> UnreachableProof:
     """Prove that no reachable marking of ``net`` satisfies the state formula ``formula``
     (see the module's docstring).  ``compiled``: ``net`` compiled with ``uncapped`` (the
     transitions that skip the capacity check); ``bounds``: place bounds every reachable
-    marking respects; at most ``time_limit`` seconds and ``max_rounds`` refinements."""
+    marking respects; ``flows``: the P-semiflows of ``net``, if known (they speed up the
+    search for invariants); at most ``time_limit`` seconds and ``max_rounds``
+    refinements."""
     end = time.monotonic() + time_limit
     found: list[Invariant] = []
     skip = frozenset(uncapped)
@@ -93,7 +96,7 @@ def prove_unreachable(
         left = end - time.monotonic()
         if left <= 0:
             break
-        inv = separating_invariant(compiled, lp.marking, bounds, found, left)
+        inv = separating_invariant(compiled, lp.marking, bounds, found, left, flows)
         if inv is None:
             shown = net.marking_text(lp.marking)
             why = f"the state equation admits {shown}, which no inductive invariant found excludes"

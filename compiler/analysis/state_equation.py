@@ -46,9 +46,10 @@ from dataclasses import dataclass, field
 from functools import partial
 
 import numpy as np
-from scipy.optimize import Bounds, LinearConstraint, milp
+from scipy.optimize import Bounds, LinearConstraint
 from scipy.sparse import coo_matrix
 
+from pnl.compiler.analysis.highs import solve_milp
 from pnl.firing import rule
 from pnl.ir import And as PAnd
 from pnl.ir import BoolConst, Compare, Net, Transition
@@ -300,7 +301,7 @@ def _solve(
     cost = np.zeros(n)
     for var, val in objective.items():
         cost[var] = -val  # milp minimises
-    res = milp(
+    res = solve_milp(
         cost,
         constraints=LinearConstraint(a, np.array(lo), np.array(hi)),
         integrality=np.ones(n),

@@ -112,7 +112,13 @@ def invariant_deadlock(ctx: Context) -> Verdict | None:
         bounds[q] = min(bounds[q], float(b))
     formula = stuck_formula(ctx.compiled, [f.predicate for f in a.model.finals])
     proof = prove_unreachable(
-        a.net, ctx.compiled, formula, uncapped=a.uncapped, bounds=bounds, time_limit=seconds
+        a.net,
+        ctx.compiled,
+        formula,
+        uncapped=a.uncapped,
+        bounds=bounds,
+        time_limit=seconds,
+        flows=ctx.invariants.p,
     )
     if not proof.proved:
         return None

@@ -49,7 +49,8 @@ def proved_bounds(ctx: Context) -> ProvedBounds:
             ub = lp_place_bounds(ctx.abstraction, ctx.invariants)
             for p, b in lp.items():
                 ub[p] = min(ub[p], float(b))
-            ind = inductive_bounds(ctx.compiled, rest, ub, INDUCTIVE_SHARE * ctx.invariant_timeout)
+            seconds = INDUCTIVE_SHARE * ctx.invariant_timeout
+            ind = inductive_bounds(ctx.compiled, rest, ub, seconds, ctx.invariants.p)
     return ProvedBounds(lp, ind, {**lp, **ind, **ctx.structural})
 
 
