@@ -18,6 +18,24 @@ from pnl.compiler.analysis.statespace import compile_net
 from pnl.ir import Net
 
 
+def _rebuilt(net: Net, inhibitors: bool = True) -> NetBuilder:
+    """A builder holding ``net``'s places and transitions (without its inhibitor arcs if
+    asked), to add to."""
+    b = NetBuilder(net.name)
+    names = net.place_names
+    for p in net.places:
+        b.place(p.name, p.initial, capacity=p.capacity)
+    for t in net.transitions:
+        b.transition(
+            t.name,
+            pre={names[q]: w for q, w in t.pre},
+            post={names[q]: w for q, w in t.post},
+            inhibit={names[q]: w for q, w in t.inhibit} if inhibitors else {},
+            read={names[q]: w for q, w in t.read},
+        )
+    return b
+
+
 def _check(net: Net) -> int:
     got = reference_space(net, limit=20_000)
     if got is None:
@@ -44,17 +62,7 @@ def test_bounds_cover_every_reachable_marking(net: Net) -> None:
 def test_bounds_resting_on_inhibitors_cover_every_reachable_marking(net: Net, k: int) -> None:
     """Without capacities every finite bound beyond the P-semiflows rests on an inhibitor
     arc; a self-inhibited source of weight ``k`` adds one that the invariants must see."""
-    b = NetBuilder("r")
-    for p in net.places:
-        b.place(p.name, p.initial)
-    for t in net.transitions:
-        b.transition(
-            t.name,
-            pre={net.place_names[q]: w for q, w in t.pre},
-            post={net.place_names[q]: w for q, w in t.post},
-            inhibit={net.place_names[q]: w for q, w in t.inhibit},
-            read={net.place_names[q]: w for q, w in t.read},
-        )
+    b = _rebuilt(net)
     b.transition("refill", post={"p0": 1}, inhibit={"p0": k + 1})
     _check(b.build())
 
@@ -88,15 +96,7 @@ def test_the_inhibited_producer_bounds_its_place() -> None:
     cn = compile_net(net)
     assert inductive_bounds(cn, [1]) == {1: 1}
     # without the inhibitor arc the place is pumped: no bound
-    b2 = NetBuilder("arm")
-    for p in net.places:
-        b2.place(p.name, p.initial)
-    for t in net.transitions:
-        b2.transition(
-            t.name,
-            pre={net.place_names[q]: w for q, w in t.pre},
-            post={net.place_names[q]: w for q, w in t.post},
-        )
+    b2 = _rebuilt(net, inhibitors=False)
     assert inductive_bounds(compile_net(b2.build()), [1]) == {}
 
 

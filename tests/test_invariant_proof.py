@@ -122,3 +122,20 @@ def test_cli_proof_in_the_json(tmp_path: Path, capfd: pytest.CaptureFixture[str]
     assert j["deadlock_free"]["invariants"] == ["stage + order <= 1"]
     assert "invariant-deadlock" in j["reduction"]["applied"]
     assert main([*argv, "--no-reduction"]) == 3  # unknown: the budget is reached
+
+
+def test_query_engine_refines_the_state_equation() -> None:
+    """``A G not (stage and order)``: the state equation admits the marking, one inductive
+    invariant excludes it, so the query holds without exploring (a budget of one marking);
+    without the refinement it stays unknown."""
+    from pnl import loads
+    from pnl.compiler.analysis.query import QueryOptions, check_queries
+    from pnl.formula import parse_query
+
+    net = loads(ORDERS)
+    q = parse_query("AG not (stage == 1 and order == 1)", net)
+    opts = QueryOptions(state_equation_after=0, max_states=1, reduction=False)
+    (r,) = check_queries(net, [q], opts)
+    assert r.status == "holds" and "INDUCTIVE_INVARIANTS" in r.techniques
+    (plain,) = check_queries(net, [q], replace(opts, invariant_refinement=0.0))
+    assert plain.status == "unknown"

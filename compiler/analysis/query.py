@@ -61,12 +61,13 @@ from pnl.compiler.analysis.atoms import AtomContext, BoolArray, Cache
 from pnl.compiler.analysis.buchi import propositions
 from pnl.compiler.analysis.ctl import CTLChecker, Graph, NotCTL
 from pnl.compiler.analysis.deadlock_search import find_deadlock
+from pnl.compiler.analysis.invariant_proof import prove_unreachable
 from pnl.compiler.analysis.invariants import Invariants, p_semiflows
 from pnl.compiler.analysis.ltl import Limits, check_ltl
 from pnl.compiler.analysis.predicates import places_of
 from pnl.compiler.analysis.reach import Goal, MaxGoal, ReachGoal, search
 from pnl.compiler.analysis.reduce import reduce_for_query
-from pnl.compiler.analysis.state_equation import INFEASIBLE, max_tokens, may_reach
+from pnl.compiler.analysis.state_equation import FEASIBLE, INFEASIBLE, max_tokens, may_reach
 from pnl.compiler.analysis.statespace import Budget, CompiledNet, Progress, StateSpace, compile_net
 from pnl.compiler.analysis.statespace import explore as explore_space
 from pnl.compiler.analysis.stubborn_reach import search_reduced
@@ -119,6 +120,10 @@ class QueryOptions:
     # unreachable and tighten upper bounds; seconds per formula
     state_equation: bool = True
     state_equation_timeout: float = 1.0
+    # when the equation has a solution on a net with inhibitor arcs or capacities: refine it
+    # with inductive invariants (pnl.compiler.analysis.invariant_proof), seconds per
+    # formula (0: off)
+    invariant_refinement: float = 3.0
     # markings explored before the LP is tried (0: the LP first); what so small an
     # exploration decides, or a state space that small, needs no LP
     state_equation_after: int = 20_000
@@ -345,7 +350,9 @@ def check_queries(
         _deadlock_reduced(prep, items, options, left(), progress, stats)
     lp = options.state_equation
     if lp and not need_graph and options.state_equation_after <= 0:
-        state_equation_pass(prep, items, options.state_equation_timeout, left)
+        state_equation_pass(
+            prep, items, options.state_equation_timeout, left, options.invariant_refinement
+        )
         lp = False
     goals = [it.goal for it in items if it.goal is not None and it.result is None]
 
@@ -402,7 +409,13 @@ def _graph_space(run: _Run, goals: Sequence[Goal], budget: Budget, lp: bool) -> 
     for g in goals:
         g.feed(ss.view, 0, dead, cache)
     if lp and not ss.complete:
-        state_equation_pass(run.prep, run.items, run.options.state_equation_timeout, run.left)
+        state_equation_pass(
+            run.prep,
+            run.items,
+            run.options.state_equation_timeout,
+            run.left,
+            run.options.invariant_refinement,
+        )
     return ss
 
 
@@ -472,7 +485,9 @@ def _goal_search(
             return ss, False
         _answer_decided(prep, items, ss)
     if lp:
-        state_equation_pass(prep, items, options.state_equation_timeout, left)
+        state_equation_pass(
+            prep, items, options.state_equation_timeout, left, options.invariant_refinement
+        )
         if ss is not None:
             _answer_decided(prep, items, ss)  # bounds the LP's ceiling decides
     if structural:
@@ -636,7 +651,9 @@ def answer_on_space(
         def left() -> float | None:
             return None if end is None else max(0.0, end - time.monotonic())
 
-        state_equation_pass(prep, items, options.state_equation_timeout, left)
+        state_equation_pass(
+            prep, items, options.state_equation_timeout, left, options.invariant_refinement
+        )
     need_graph = any(it.kind == "ctl" for it in items)
     checker = _checker(prep, ss, options) if need_graph else None
     out = []
@@ -706,6 +723,7 @@ def state_equation_pass(
     items: Sequence[_Item],
     per_formula: float,
     left: Callable[[], float | None],
+    refine: float = 0.0,
 ) -> None:
     """Decide what the state equation can, before (or instead of) exploring.
 
@@ -713,7 +731,10 @@ def state_equation_pass(
     (``E F`` violated, ``A G`` holds: exactly as a complete exploration that never met the
     target, :func:`_verdict` then applies :func:`preservation`).  A bound item gets the LP
     maximum as its ceiling when it is below the structural one.  ``feasible`` decides
-    nothing.  Each LP runs at most ``per_formula`` seconds (and within ``left()``).
+    nothing, unless the equation refined with inductive invariants
+    (:func:`~pnl.compiler.analysis.invariant_proof.prove_unreachable`, at most ``refine``
+    seconds) has no solution any more.  Each LP runs at most ``per_formula`` seconds (and
+    within ``left()``).
     """
     todo = [it for it in items if it.result is None and it.goal is not None and not it.goal.decided]
     if not todo:
@@ -731,9 +752,24 @@ def state_equation_pass(
                 continue  # met at the initial marking: the exploration decides it at once
             target = on_abstraction(it.goal.target, prep.atoms.starts)
             r = may_reach(a.net, target, uncapped=a.uncapped, bounds=bounds, time_limit=limit)
+            how: tuple[str, ...] = ("STATE_EQUATION",)
+            if r.status == FEASIBLE and refine > 0:
+                seconds = refine if rest is None else min(refine, rest / 2)
+                proof = prove_unreachable(
+                    a.net,
+                    prep.compiled,
+                    target,
+                    uncapped=a.uncapped,
+                    bounds=bounds,
+                    time_limit=seconds,
+                    flows=prep.invariants.p,
+                )
+                if proof.proved:
+                    r = replace(r, status=INFEASIBLE)
+                    how = ("STATE_EQUATION", "INDUCTIVE_INVARIANTS")
             if r.status == INFEASIBLE:
                 status = VIOLATED if it.positive else HOLDS
-                it.result = _verdict(prep, it, status, None, ("STATE_EQUATION",))
+                it.result = _verdict(prep, it, status, None, how)
         elif isinstance(it.goal, MaxGoal):
             r = max_tokens(a.net, it.goal.places, bounds=bounds, time_limit=limit)
             old = it.goal.ceiling
