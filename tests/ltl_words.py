@@ -84,12 +84,17 @@ def prop(i: int) -> Atom:
     return Atom(Compare(((i, 1),), ">", 0))
 
 
-def formulas(atoms: st.SearchStrategy[Formula], max_leaves: int = 8) -> st.SearchStrategy[Formula]:
-    """Random quantifier-free path formulas over ``atoms`` with every operator."""
+def formulas(
+    atoms: st.SearchStrategy[Formula], max_leaves: int = 8, with_next: bool = True
+) -> st.SearchStrategy[Formula]:
+    """Random quantifier-free path formulas over ``atoms`` with every operator (``X`` only
+    ``with_next``)."""
     leaves = st.one_of(atoms, st.sampled_from([Const(True), Const(False)]))
 
     def extend(sub: st.SearchStrategy[Formula]) -> st.SearchStrategy[Formula]:
-        one = st.sampled_from([Not, Next, Finally, Globally])
+        one = st.sampled_from(
+            [Not, Next, Finally, Globally] if with_next else [Not, Finally, Globally]
+        )
         two = st.sampled_from([Until, Release, WeakUntil])
         many = st.sampled_from([And, Or])
         return st.one_of(

@@ -63,13 +63,21 @@ from pnl.compiler.analysis.ctl import CTLChecker, Graph, NotCTL
 from pnl.compiler.analysis.deadlock_search import find_deadlock
 from pnl.compiler.analysis.invariant_proof import prove_unreachable
 from pnl.compiler.analysis.invariants import Invariants, p_semiflows
-from pnl.compiler.analysis.ltl import Limits, check_ltl
+from pnl.compiler.analysis.ltl import Lasso, Limits, check_ltl
 from pnl.compiler.analysis.predicates import places_of
 from pnl.compiler.analysis.reach import Goal, MaxGoal, ReachGoal, search
 from pnl.compiler.analysis.reduce import reduce_for_query
 from pnl.compiler.analysis.state_equation import FEASIBLE, INFEASIBLE, max_tokens, may_reach
-from pnl.compiler.analysis.statespace import Budget, CompiledNet, Progress, StateSpace, compile_net
+from pnl.compiler.analysis.statespace import (
+    Budget,
+    CompiledNet,
+    IntArray,
+    Progress,
+    StateSpace,
+    compile_net,
+)
 from pnl.compiler.analysis.statespace import explore as explore_space
+from pnl.compiler.analysis.stubborn_ltl import check_ltl_reduced, without_next
 from pnl.compiler.analysis.stubborn_reach import search_reduced
 from pnl.compiler.analysis.upper import structural_sum_bound
 from pnl.firing import replay
@@ -374,7 +382,7 @@ def check_queries(
     for it in items:
         if it.result is None:
             if it.kind == "ltl":
-                it.result = _answer_ltl(prep, it, ss, left())
+                it.result = _answer_ltl(prep, it, ss, left(), (options, stats))
             elif it.kind == "ctl":
                 it.result = _answer_ctl(prep, it, ss, checker)
             else:
@@ -948,17 +956,26 @@ def _answer_ctl(
 
 
 def _answer_ltl(
-    prep: Prepared, it: _Item, ss: StateSpace | None, timeout: float | None
+    prep: Prepared,
+    it: _Item,
+    ss: StateSpace | None,
+    timeout: float | None,
+    reducing: tuple[QueryOptions, QueryStats] | None = None,
 ) -> QueryResult:
     """LTL by the automata-theoretic method (:mod:`pnl.compiler.analysis.ltl`) on the complete
-    graph;
-    the propositions are evaluated here, so ``fireable`` reads the abstraction's starts."""
+    graph; the propositions are evaluated here, so ``fireable`` reads the abstraction's
+    starts.  When the graph is incomplete and ``reducing`` (with its options' reduction),
+    a formula without ``X`` is checked on the LTL-X stubborn-set graph instead."""
     f = it.query.formula
     assert f is not None
     if ss is None or not ss.complete or ss.edges is None:
         why = (ss.reason if ss is not None else None) or "exploration incomplete"
         if ss is not None and ss.complete:
             why = f"the reachability graph has {ss.n_edges} edges, more than the stored maximum"
+        if reducing is not None and reducing[0].reduction and without_next(f):
+            got = _ltl_reduced(prep, it, f, timeout, *reducing)
+            if got is not None:
+                return got
         return _unknown(it, why)
     dead = np.zeros(ss.n_states, dtype=bool)
     dead[ss.dead] = True
@@ -968,10 +985,40 @@ def _answer_ltl(
     r = check_ltl(ss, f, truth, Limits(timeout=timeout))
     if r.status == UNKNOWN:
         return _unknown(it, r.reason or "LTL check gave up")
-    steps: list[int] | None = None
-    loop: int | None = None
-    if r.lasso is not None:
-        pre = [t for t in r.lasso.prefix_transitions if t >= 0]
-        cyc = [t for t in r.lasso.cycle_transitions if t >= 0]
-        steps, loop = pre + cyc, (len(pre) if cyc else None)
+    steps, loop = _lasso_steps(r.lasso)
     return _verdict(prep, it, r.status, steps, ("EXPLICIT", "LTL_BUCHI"), loop)
+
+
+def _lasso_steps(lasso: Lasso | None) -> tuple[list[int] | None, int | None]:
+    """A lasso as witness steps (stutters left out) and the index where its loop starts."""
+    if lasso is None:
+        return None, None
+    pre = [t for t in lasso.prefix_transitions if t >= 0]
+    cyc = [t for t in lasso.cycle_transitions if t >= 0]
+    return pre + cyc, (len(pre) if cyc else None)
+
+
+def _ltl_reduced(
+    prep: Prepared,
+    it: _Item,
+    f: Formula,
+    timeout: float | None,
+    options: QueryOptions,
+    stats: QueryStats,
+) -> QueryResult | None:
+    """``f`` on the LTL-X reduced graph (:mod:`pnl.compiler.analysis.stubborn_ltl`), within
+    ``options.max_states`` markings and ``timeout``; ``None`` past them."""
+
+    def evaluate(p: Formula, rows: IntArray, dead: BoolArray) -> BoolArray:
+        return prep.atoms.evaluate(p, rows, dead, {})
+
+    got = check_ltl_reduced(prep.compiled, f, evaluate, options.max_states, timeout)
+    if got is None:
+        return None
+    r, stored = got
+    stats.add(stored, "stubborn-ltl")
+    if r.status == UNKNOWN:
+        return None
+    steps, loop = _lasso_steps(r.lasso)
+    how = ("EXPLICIT", "LTL_BUCHI", "STUBBORN_SETS")
+    return _verdict(prep, it, r.status, steps, how, loop)
