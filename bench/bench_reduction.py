@@ -19,6 +19,10 @@
   default budget of 3,000,000 markings (``--no-cells`` skips it): its full space is out of
   reach, and with the reductions deadlock freedom is proved by the state equation and
   inductive invariants (``pnl.compiler.analysis.invariant_proof``).
+* ``A G F p`` (LTL without X) on the LTL-X stubborn-set graph
+  (``pnl.compiler.analysis.stubborn_ltl``) against the full graph: ``steps-N`` (a visible
+  cycle beside N - 1 independent one-step processes) and ``philosophers-N`` (cyclic
+  processes: the cycle proviso expands most markings fully there).
 
 Each line: stored markings, seconds, peak resident memory, the answer; then the ratios.
 Every measurement runs in a fresh subprocess.
@@ -70,6 +74,8 @@ def child(kind: str, arg: str, reduced: bool, budget: int) -> dict[str, object]:
         dt = time.perf_counter() - t0
         wit = "no witness" if r.witness is None else f"witness of {len(r.witness)} steps"
         return {"stored": None, "seconds": dt, "answer": f"{r.status}, {wit}"}
+    if kind == "ltl":
+        return _ltl_child(arg, reduced)
     import pnl
     from pnl.compiler.analysis.verify import Options, verify
 
@@ -94,6 +100,52 @@ def child(kind: str, arg: str, reduced: bool, budget: int) -> dict[str, object]:
     stored = rep.reduced.n_states if rep.reduced is not None else rep.space.n_states
     extra = {k: v.extra.get(k) for k in ("dead_markings", "final_dead_markings")}
     return {"stored": stored, "seconds": dt, "answer": f"{v.status} {extra}"}
+
+
+def _steps_net(n: int):  # type: ignore[no-untyped-def]
+    """Process 0 cycles a0 -> b0 -> a0 (visible); processes 1 to n - 1 each do one step."""
+    from pnl.build import NetBuilder
+
+    b = NetBuilder(f"steps-{n}")
+    for i in range(n):
+        b.place(f"a{i}", 1)
+        b.place(f"b{i}")
+        b.transition(f"go{i}", pre={f"a{i}": 1}, post={f"b{i}": 1})
+    b.transition("back0", pre={"b0": 1}, post={"a0": 1})
+    return b.build()
+
+
+def _ltl_child(arg: str, reduced: bool) -> dict[str, object]:
+    """``A G F`` of the first place's successor on the LTL-X graph or the full one."""
+    import time
+
+    from bench_verify import philosophers
+
+    from pnl.compiler.analysis.ltl import check_ltl
+    from pnl.compiler.analysis.predicates import holds_on
+    from pnl.compiler.analysis.statespace import Budget, compile_net, explore
+    from pnl.compiler.analysis.stubborn_ltl import check_ltl_reduced
+    from pnl.ir import Compare
+    from pnl.temporal import All, Atom, Finally, Globally
+
+    kind, n = arg.split("-")
+    net = _steps_net(int(n)) if kind == "steps" else philosophers(int(n))
+    place = net.place_names.index("b0" if kind == "steps" else "eat0")
+    f = All(Globally(Finally(Atom(Compare(((place, 1),), ">=", 1)))))
+    cn = compile_net(net)
+    t0 = time.perf_counter()
+    if reduced:
+
+        def truth(p, rows, dead):  # type: ignore[no-untyped-def]
+            return holds_on(p.pred, rows)
+
+        got = check_ltl_reduced(cn, f, truth, 10_000_000)
+        assert got is not None
+        r, stored = got
+    else:
+        ss = explore(cn, Budget(keep_edges=True))
+        r, stored = check_ltl(ss, f), ss.n_states
+    return {"stored": stored, "seconds": time.perf_counter() - t0, "answer": r.status}
 
 
 def run(kind: str, arg: str, reduced: bool, budget: int) -> dict[str, object]:
@@ -133,6 +185,7 @@ def main() -> None:
     ap.add_argument("--budget", type=int, default=1_000_000, help="unreduced state budget")
     ap.add_argument("--no-robot", action="store_true")
     ap.add_argument("--no-cells", action="store_true", help="skip two_cells.pnl")
+    ap.add_argument("--ltl", nargs="*", default=["steps-16", "philosophers-6"])
     ap.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
@@ -167,6 +220,13 @@ def main() -> None:
             print(line("--safety-only", red))
             print(line("full", full))
             print(ratios(red, full))
+    for arg in args.ltl:
+        print(f"{arg}: A G F (LTL without X), the LTL-X stubborn-set graph against the full one")
+        red = run("ltl", arg, True, 0)
+        full = run("ltl", arg, False, 0)
+        print(line("stubborn sets", red))
+        print(line("full graph", full))
+        print(ratios(red, full))
     if not args.no_cells:
         path = "models/dual_arm/two_cells.pnl"
         print(f"{path}: deadlock freedom and the declared properties")
