@@ -17,7 +17,9 @@ from pnl.temporal import (
     And,
     Atom,
     Const,
+    Deadlock,
     Finally,
+    Fireable,
     Formula,
     Globally,
     Next,
@@ -104,3 +106,17 @@ def formulas(
         )
 
     return st.recursive(leaves, extend, max_leaves=max_leaves)
+
+
+def atoms(n_p: int, n_t: int) -> st.SearchStrategy[Formula]:
+    """Random propositions over places ``0..n_p-1`` and transitions ``0..n_t-1``: a place
+    holding 1 or 2 tokens, a transition enabled, a deadlock."""
+    return st.one_of(
+        st.builds(
+            lambda p, k: Atom(Compare(((p, 1),), ">=", k)),
+            st.integers(0, n_p - 1),
+            st.integers(1, 2),
+        ),
+        st.builds(lambda t: Fireable((t,)), st.integers(0, n_t - 1)),
+        st.just(Deadlock()),
+    )

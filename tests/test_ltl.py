@@ -12,7 +12,7 @@ import pytest
 from builders import Shape, nets
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
-from ltl_words import formulas, lasso_truth
+from ltl_words import atoms, formulas, lasso_truth
 
 from pnl.build import NetBuilder
 from pnl.compiler.analysis.ltl import (
@@ -59,18 +59,6 @@ NETS = nets(
 )
 """Up to three places, four transitions: weights, inhibitor arcs, sources (so unbounded
 places too)."""
-
-
-def atoms(n_p: int, n_t: int) -> st.SearchStrategy[Formula]:
-    return st.one_of(
-        st.builds(
-            lambda p, k: Atom(Compare(((p, 1),), ">=", k)),
-            st.integers(0, n_p - 1),
-            st.integers(1, 2),
-        ),
-        st.builds(lambda t: Fireable((t,)), st.integers(0, n_t - 1)),
-        st.just(Deadlock()),
-    )
 
 
 def space(net: Net) -> StateSpace:

@@ -10,7 +10,7 @@ import pytest
 from builders import Shape, nets
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
-from ltl_words import formulas
+from ltl_words import atoms, formulas
 
 from pnl.build import NetBuilder
 from pnl.compiler.analysis.ltl import check_ltl
@@ -52,18 +52,6 @@ NETS = nets(
 )
 
 
-def _atoms(n_p: int, n_t: int) -> st.SearchStrategy[Formula]:
-    return st.one_of(
-        st.builds(
-            lambda p, k: Atom(Compare(((p, 1),), ">=", k)),
-            st.integers(0, n_p - 1),
-            st.integers(1, 2),
-        ),
-        st.builds(lambda t: Fireable((t,)), st.integers(0, n_t - 1)),
-        st.just(Deadlock()),
-    )
-
-
 def _truth(cn: CompiledNet, f: Formula, rows: np.ndarray, dead: np.ndarray) -> np.ndarray:
     """A reference evaluation of a state formula on explicit markings."""
     if isinstance(f, Atom):
@@ -98,7 +86,7 @@ def test_reduced_graph_gives_the_full_verdict(data: st.DataObject) -> None:
     assume(ss.complete)
     n_p, n_t = len(net.places), len(net.transitions)
     # propositions over the first places and transitions only: the rest is invisible
-    f = data.draw(formulas(_atoms(min(n_p, 2), min(n_t, 2)), 4, with_next=False))
+    f = data.draw(formulas(atoms(min(n_p, 2), min(n_t, 2)), 4, with_next=False))
     quantified = data.draw(st.sampled_from([All, Exists]))(f)
     full = check_ltl(ss, quantified)
     got = check_ltl_reduced(cn, quantified, lambda p, rows, dead: _truth(cn, p, rows, dead))

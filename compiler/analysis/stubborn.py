@@ -266,12 +266,7 @@ class Stubborn:
             if seeds == 0:  # stuck: every enabled transition (keeps every stuck marking)
                 every: BoolArray = np.asarray(status == 0)
                 return every
-        order: list[int] = []
-        while seeds:
-            low = seeds & -seeds
-            seeds ^= low
-            order.append(low.bit_length() - 1)
-        order.sort(key=self.rank.__getitem__)
+        order = self.seed_order(seeds)
         best, best_n = en, en.bit_count() + 1
         work = -1  # visits left for the closures after the first (which always completes)
         for seed in order:
@@ -285,6 +280,17 @@ class Stubborn:
             elif work == 0:
                 break
         return self.mask(best)
+
+    def seed_order(self, seeds: int) -> list[int]:
+        """The transitions of the bitset ``seeds``, fewest conflicts first (the order in
+        which their closures are tried)."""
+        order: list[int] = []
+        while seeds:
+            low = seeds & -seeds
+            seeds ^= low
+            order.append(low.bit_length() - 1)
+        order.sort(key=self.rank.__getitem__)
+        return order
 
     def mask(self, bits: int) -> BoolArray:
         """A bitset of transitions as a boolean vector."""

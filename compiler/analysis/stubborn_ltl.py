@@ -133,13 +133,7 @@ class _Chooser(Stubborn):
         st = status.tolist()
         en = _bits(status == 0)
         vis = self.visible_bits
-        seeds = en & ~vis
-        order: list[int] = []
-        while seeds:
-            low = seeds & -seeds
-            seeds ^= low
-            order.append(low.bit_length() - 1)
-        order.sort(key=self.rank.__getitem__)
+        order = self.seed_order(en & ~vis)
         found: dict[int, int] = {}
         work = -1
         for seed in order:
