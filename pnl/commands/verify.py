@@ -107,8 +107,9 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument(
         "--deadlock-only",
         action="store_true",
-        help="check deadlock freedom only (on the stubborn-set reduced state space unless "
-        "--no-reduction); the exit code is its verdict's",
+        help="check deadlock freedom only (on the stubborn-set reduced state space, or by the "
+        "state equation refined with inductive invariants, unless --no-reduction); the exit "
+        "code is its verdict's",
     )
     p.add_argument(
         "--safety-only",
