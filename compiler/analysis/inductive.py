@@ -388,12 +388,7 @@ def inductive_bounds(
             left = end - time.monotonic()
             if left <= 0:
                 return out
-            got = None
-            if flows is not None:  # the smaller program first (see separating_invariant)
-                got = _Program(net, ub, target=p, flows=flows).solve(left)
-                left = end - time.monotonic()
-            if got is None and left > 0:
-                got = _Program(net, ub, target=p).solve(left)
+            got = _solve(net, ub, (), p, None, flows, left)
             if got is None:
                 continue
             for q in list(todo):  # it bounds every place it weighs
@@ -423,13 +418,27 @@ def separating_invariant(
     ub = [INF] * net.n_places if known is None else [float(b) for b in known]
     if not any(_upper_conditions(net, t) for t in range(net.n_transitions)):
         return None
+    return _solve(net, ub, invariants, None, point, flows, time_limit)
+
+
+def _solve(
+    net: CompiledNet,
+    known: Sequence[float],
+    invariants: Sequence[Invariant],
+    target: int | None,
+    point: Sequence[int] | None,
+    flows: Sequence[Mapping[int, int]] | None,
+    time_limit: float,
+) -> Invariant | None:
+    """The program of :class:`_Program`, first with its certificates in the span of
+    ``flows`` (when given: a few times smaller), then with every P-subvariant."""
     end = time.monotonic() + time_limit
     if flows is not None:
-        got = _Program(net, ub, invariants, point=point, flows=flows).solve(time_limit)
+        got = _Program(net, known, invariants, target, point, flows).solve(time_limit)
         if got is not None:
             return got
     left = end - time.monotonic()
-    return None if left <= 0 else _Program(net, ub, invariants, point=point).solve(left)
+    return None if left <= 0 else _Program(net, known, invariants, target, point).solve(left)
 
 
 __all__ = ["Invariant", "inductive_bounds", "separating_invariant"]

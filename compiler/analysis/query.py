@@ -760,6 +760,7 @@ def state_equation_pass(
                 continue  # met at the initial marking: the exploration decides it at once
             target = on_abstraction(it.goal.target, prep.atoms.starts)
             r = may_reach(a.net, target, uncapped=a.uncapped, bounds=bounds, time_limit=limit)
+            refuted = r.status == INFEASIBLE
             how: tuple[str, ...] = ("STATE_EQUATION",)
             if r.status == FEASIBLE and refine > 0:
                 seconds = refine if rest is None else min(refine, rest / 2)
@@ -773,9 +774,9 @@ def state_equation_pass(
                     flows=prep.invariants.p,
                 )
                 if proof.proved:
-                    r = replace(r, status=INFEASIBLE)
+                    refuted = True
                     how = ("STATE_EQUATION", "INDUCTIVE_INVARIANTS")
-            if r.status == INFEASIBLE:
+            if refuted:
                 status = VIOLATED if it.positive else HOLDS
                 it.result = _verdict(prep, it, status, None, how)
         elif isinstance(it.goal, MaxGoal):

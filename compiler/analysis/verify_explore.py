@@ -16,12 +16,12 @@ import numpy as np
 
 from pnl.compiler.analysis.invariant_proof import prove_unreachable, stuck_formula
 from pnl.compiler.analysis.memory import peak_rss_bytes
-from pnl.compiler.analysis.query import lp_place_bounds, step_info, step_names
+from pnl.compiler.analysis.query import step_info, step_names
 from pnl.compiler.analysis.statespace import Budget, StateSpace, explore
 from pnl.compiler.analysis.stubborn import explore_reduced
 from pnl.compiler.analysis.verify_context import Context
 from pnl.compiler.analysis.verify_plan import Plan
-from pnl.compiler.analysis.verify_proved_bounds import ProvedBounds
+from pnl.compiler.analysis.verify_proved_bounds import ProvedBounds, bounds_vector
 from pnl.compiler.analysis.verify_verdict import (
     HOLDS,
     UNKNOWN,
@@ -107,9 +107,7 @@ def invariant_deadlock(ctx: Context) -> Verdict | None:
     if seconds < 0.5:
         return None
     a = ctx.abstraction
-    bounds = lp_place_bounds(a, ctx.invariants)
-    for q, b in ctx.get(ProvedBounds).known.items():
-        bounds[q] = min(bounds[q], float(b))
+    bounds = bounds_vector(ctx, ctx.get(ProvedBounds).known)
     formula = stuck_formula(ctx.compiled, [f.predicate for f in a.model.finals])
     proof = prove_unreachable(
         a.net,

@@ -7,7 +7,7 @@ capacity, which the state equation ignores)."""
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from pnl.compiler.analysis.abstraction import Abstraction
@@ -46,12 +46,20 @@ def proved_bounds(ctx: Context) -> ProvedBounds:
         lp = lp_bounds(ctx.abstraction, ctx.invariants, open_places, ctx.invariant_timeout)
         rest = [p for p in open_places if p not in lp]
         if rest:
-            ub = lp_place_bounds(ctx.abstraction, ctx.invariants)
-            for p, b in lp.items():
-                ub[p] = min(ub[p], float(b))
+            ub = bounds_vector(ctx, lp)
             seconds = INDUCTIVE_SHARE * ctx.invariant_timeout
             ind = inductive_bounds(ctx.compiled, rest, ub, seconds, ctx.invariants.p)
     return ProvedBounds(lp, ind, {**lp, **ind, **ctx.structural})
+
+
+def bounds_vector(ctx: Context, proved: Mapping[int, int]) -> list[float]:
+    """An upper bound of every place of the abstraction (``inf``: none known): the
+    capacity and P-semiflow bounds of
+    :func:`~pnl.compiler.analysis.query.lp_place_bounds`, tightened by ``proved``."""
+    out = lp_place_bounds(ctx.abstraction, ctx.invariants)
+    for p, b in proved.items():
+        out[p] = min(out[p], float(b))
+    return out
 
 
 def lp_bounds(
